@@ -1,0 +1,625 @@
+/* ----------------------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#include "fix_gsph_reference.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neigh_request.h"
+#include "neighbor.h"
+#include "pair.h"
+#include "update.h"
+
+#include "gsph_mls.h"
+#include "gsph_smoothing.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr int NF = 9;
+
+/* ---------------------------------------------------------------------- */
+
+FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), kernel_style(UPDATED), integration(SCNI), every(100), adaptive(0.0),
+    listfactor(1.5), rcond_min(1.0e-8), list(nullptr), maxpartner(0), nmax_local(0),
+    npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
+    pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
+    cutlist(0.0), work(nullptr)
+{
+  if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
+    error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix gsph/reference " + kw, error);
+    const char *val = arg[iarg + 1];
+    if (kw == "kernel") {
+      if (strcmp(val, "updated") == 0)
+        kernel_style = UPDATED;
+      else if (strcmp(val, "total") == 0)
+        kernel_style = TOTAL;
+      else if (strcmp(val, "eulerian") == 0)
+        kernel_style = EULERIAN;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: unknown kernel {}: use updated, total "
+                   "or eulerian", val);
+    } else if (kw == "integration") {
+      if (strcmp(val, "scni") == 0)
+        integration = SCNI;
+      else if (strcmp(val, "nodal") == 0)
+        integration = NODAL;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: unknown integration {}: use scni or nodal",
+                   val);
+    } else if (kw == "every") {
+      every = utils::inumeric(FLERR, val, false, lmp);
+      if (every < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: every must be >= 0");
+    } else if (kw == "adaptive") {
+      adaptive = utils::numeric(FLERR, val, false, lmp);
+      if (adaptive < 0.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: adaptive must be >= 0");
+    } else if (kw == "search") {
+      listfactor = utils::numeric(FLERR, val, false, lmp);
+      if (listfactor <= 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: search must be > 1");
+    } else if (kw == "rcond") {
+      rcond_min = utils::numeric(FLERR, val, false, lmp);
+      if (rcond_min <= 0.0 || rcond_min >= 1.0)
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: rcond must be in (0,1)");
+    } else {
+      error->all(FLERR, iarg, "Unknown fix gsph/reference keyword: {}", kw);
+    }
+    iarg += 2;
+  }
+  if (kernel_style == UPDATED && every == 0 && adaptive == 0.0)
+    error->all(FLERR, "Fix gsph/reference: kernel updated needs every > 0 or adaptive > 0");
+
+  restart_global = 1;
+  restart_peratom = 1;
+  vector_flag = 1;
+  size_vector = 4;
+  extvector = 0;
+  comm_forward = 1;
+  maxexchange_dynamic = 1;
+
+  work = new GSPH::SmoothingWork();
+  FixGSPHReference::grow_arrays(atom->nmax);
+  grow_partners(8);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) FixGSPHReference::set_arrays(i);
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixGSPHReference::~FixGSPHReference()
+{
+  if (copymode) return;
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(npartner);
+  memory->destroy(partner);
+  memory->destroy(bgrad);
+  memory->destroy(facc);
+  memory->destroy(wvol);
+  memory->destroy(pindex);
+  delete work;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::setmask()
+{
+  return PRE_FORCE | POST_NEIGHBOR;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::init()
+{
+  if (!force->pair || !force->pair_match("^gsph", 0))
+    error->all(FLERR, "Fix gsph/reference requires pair_style gsph");
+  if (modify->get_fix_by_style("^gsph/reference").size() > 1)
+    error->all(FLERR, "Only one fix gsph/reference may be defined");
+
+  double rmax = 0.0, rone = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) rone = MAX(rone, atom->radius[i]);
+  MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  cutlist = listfactor * rmax;
+  if (cutlist > force->pair->cutforce)
+    error->all(FLERR,
+               "Fix gsph/reference: search radius {} exceeds the pair cutoff {}; raise pair_style "
+               "gsph cutfactor above {}",
+               cutlist, force->pair->cutforce, listfactor);
+
+  auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
+  req->set_cutoff(cutlist);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::init_list(int, NeighList *ptr)
+{
+  list = ptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::setup_post_neighbor()
+{
+  if (built) resolve();
+}
+
+/* ----------------------------------------------------------------------
+   the first force evaluation of a run must already see the reference data
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::setup_pre_force(int)
+{
+  if (!built) build();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::post_neighbor()
+{
+  resolve();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::pre_force(int)
+{
+  if (kernel_style == EULERIAN) {
+    reset_reference();
+  } else if (kernel_style == UPDATED) {
+    bool due = (every > 0) && (update->ntimestep - last_reset >= every);
+    if (adaptive > 0.0 && maxdev > adaptive) due = true;
+    if (due) reset_reference();
+  }
+}
+
+/* ----------------------------------------------------------------------
+   F_rel = sum_J (x_J - x_I) (x) B_IJ; exact for affine motion since sum_J B_IJ = 0
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::deformation(int i, double *F) const
+{
+  double **x = atom->x;
+  const double *xi = x[i];
+  double f[NF] = {0.0};
+  const int np = npartner[i];
+  const int *jp = pindex[i];
+  const double *b = bgrad[i];
+  for (int k = 0; k < np; k++, b += 3) {
+    const double *xj = x[jp[k]];
+    const double d0 = xj[0] - xi[0], d1 = xj[1] - xi[1], d2 = xj[2] - xi[2];
+    f[0] += d0 * b[0];
+    f[1] += d0 * b[1];
+    f[2] += d0 * b[2];
+    f[3] += d1 * b[0];
+    f[4] += d1 * b[1];
+    f[5] += d1 * b[2];
+    f[6] += d2 * b[0];
+    f[7] += d2 * b[1];
+    f[8] += d2 * b[2];
+  }
+  if (domain->dimension == 2) {
+    f[2] = f[5] = f[6] = f[7] = 0.0;
+    f[8] = 1.0;
+  }
+  if (np == 0) f[0] = f[4] = f[8] = 1.0;
+  for (int k = 0; k < NF; k++) F[k] = f[k];
+}
+
+/* ----------------------------------------------------------------------
+   fold the deformation since the last reset into facc and the volumes
+   (the paper's rule V <- det(F_rel) V), then rebuild at the current positions
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::reset_reference()
+{
+  const int nlocal = atom->nlocal;
+  double *vfrac = atom->vfrac;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || npartner[i] == 0) continue;
+    double Fr[NF], Fn[NF];
+    deformation(i, Fr);
+    const double *Fa = facc[i];
+    for (int a = 0; a < 3; a++)
+      for (int c = 0; c < 3; c++)
+        Fn[3 * a + c] = Fr[3 * a] * Fa[c] + Fr[3 * a + 1] * Fa[3 + c] + Fr[3 * a + 2] * Fa[6 + c];
+    for (int k = 0; k < NF; k++) facc[i][k] = Fn[k];
+    const double J = Fr[0] * (Fr[4] * Fr[8] - Fr[5] * Fr[7]) -
+        Fr[1] * (Fr[3] * Fr[8] - Fr[5] * Fr[6]) + Fr[2] * (Fr[3] * Fr[7] - Fr[4] * Fr[6]);
+    if (!(J > 0.0))
+      error->one(FLERR, "Fix gsph/reference: atom {} has det(F) = {} at the reference reset",
+                 atom->tag[i], J);
+    vfrac[i] *= J;
+  }
+  build();
+}
+
+/* ----------------------------------------------------------------------
+   shape data in the current configuration, which becomes the reference
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::build()
+{
+  const double t0 = platform::walltime();
+  const int dim = domain->dimension;
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double **x0 = atom->x0;
+  double *vfrac = atom->vfrac;
+  double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (!(vfrac[i] > 0.0))
+      error->one(FLERR, "GSPH atom {} has volume {}: set a positive volume (set ... volume)",
+                 tag[i], vfrac[i]);
+    if (!(radius[i] > 0.0))
+      error->one(FLERR,
+                 "GSPH atom {} has support radius {}: set a positive radius (data file column or "
+                 "set ... diameter)",
+                 tag[i], radius[i]);
+  }
+  comm->forward_comm(this);    // ghosts need the volumes just updated
+  neighbor->build_one(list);
+
+  // candidates of atom i: i itself first, then its neighbours within the search radius
+  std::vector<double> cx, cvol, cR;
+  std::vector<int> cidx;
+  std::vector<double> B;
+  std::vector<int> off(nlocal + 1, 0);
+  std::vector<int> pj;
+  std::vector<double> pb;
+  const double cut2 = cutlist * cutlist;
+  double rmax_seen = 0.0;
+  for (int i = 0; i < nlocal; i++) off[i + 1] = off[i];
+
+  for (int i = 0; i < nlocal; i++) {
+    off[i + 1] = off[i];
+    if (!(mask[i] & groupbit)) continue;
+    const double *xi = x[i];
+    cx.clear();
+    cvol.clear();
+    cR.clear();
+    cidx.clear();
+    auto add = [&](int j) {
+      cx.push_back(x[j][0] - xi[0]);
+      cx.push_back(x[j][1] - xi[1]);
+      cx.push_back(dim == 3 ? x[j][2] - xi[2] : 0.0);
+      cvol.push_back(vfrac[j]);
+      cR.push_back(radius[j]);
+      cidx.push_back(j);
+    };
+    add(i);
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    double rjmax = radius[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & groupbit)) continue;
+      const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
+      const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= cut2) continue;
+      if (r2 == 0.0)
+        error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i], tag[j]);
+      add(j);
+      rjmax = MAX(rjmax, radius[j]);
+    }
+    const int n = static_cast<int>(cidx.size());
+    GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
+                         cR.data()};
+    B.assign(3 * static_cast<size_t>(n), 0.0);
+    const double origin[3] = {0.0, 0.0, 0.0};
+    int status = 0;
+    double wi = vfrac[i];
+    if (integration == SCNI) {
+      const double bound = 0.5 * std::pow(vfrac[i], 1.0 / dim);
+      GSPH::VoronoiCell cell;
+      status = GSPH::voronoi_cell(dim, origin, n - 1,
+                                  reinterpret_cast<const double(*)[3]>(cx.data() + 3), bound, cell);
+      if (status != 0)
+        error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
+                   status);
+      // every node whose kernel covers a face centroid must be among the candidates
+      double cmax = 0.0;
+      for (const auto &f : cell.faces)
+        cmax = MAX(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
+      if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
+        error->one(FLERR,
+                   "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
+                   "its quadrature points need neighbours beyond the search radius {}: raise "
+                   "fix gsph/reference search (and pair_style gsph cutfactor)",
+                   tag[i], cmax, rjmax, cutlist);
+      rmax_seen = MAX(rmax_seen, cmax);
+      status = GSPH::scni_gradients(dim, cell, nodes, radius[i],
+                                    reinterpret_cast<double(*)[3]>(B.data()), *work);
+      wi = cell.volume;
+    } else {
+      status = GSPH::nodal_gradients(dim, origin, nodes, radius[i],
+                                     reinterpret_cast<double(*)[3]>(B.data()), *work);
+    }
+    if (status == GSPH::MLS_TOO_FEW)
+      error->one(FLERR,
+                 "Fix gsph/reference: atom {} has too few neighbours ({}) for linear MLS shape "
+                 "functions at its quadrature points: increase the support radius",
+                 tag[i], n - 1);
+    if (status == GSPH::MLS_ILL_CONDITIONED)
+      error->one(FLERR,
+                 "Fix gsph/reference: MLS moment matrix near atom {} is ill-conditioned (rcond < "
+                 "{}): neighbours are (nearly) collinear/coplanar; increase the support radius",
+                 tag[i], rcond_min);
+    if (status != 0)
+      error->one(FLERR, "Fix gsph/reference: shape functions of atom {} failed (code {})", tag[i],
+                 status);
+    wvol[i] = wi;
+    for (int c = 0; c < n; c++) {
+      const double *b = &B[3 * c];
+      if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0) continue;
+      pj.push_back(cidx[c]);
+      pb.insert(pb.end(), b, b + 3);
+      off[i + 1]++;
+    }
+  }
+
+  int maxlocal = 0;
+  for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, off[i + 1] - off[i]);
+  int maxall = 0;
+  MPI_Allreduce(&maxlocal, &maxall, 1, MPI_INT, MPI_MAX, world);
+  if (maxall > maxpartner) grow_partners(maxall);
+
+  for (int i = 0; i < nlocal; i++) {
+    const int np = off[i + 1] - off[i];
+    npartner[i] = np;
+    for (int k = 0; k < np; k++) {
+      const int j = pj[off[i] + k];
+      partner[i][k] = tag[j];
+      pindex[i][k] = j;
+      for (int c = 0; c < 3; c++) bgrad[i][3 * k + c] = pb[3 * (off[i] + k) + c];
+    }
+    if (mask[i] & groupbit)
+      for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
+  }
+
+  built = 1;
+  last_reset = update->ntimestep;
+  maxdev = 0.0;
+  nresets++;
+  reset_time += platform::walltime() - t0;
+}
+
+/* ----------------------------------------------------------------------
+   map partner tags to local/ghost indices, nearest periodic image
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::resolve()
+{
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < npartner[i]; k++) {
+      int j = atom->map(partner[i][k]);
+      if (j < 0)
+        error->one(FLERR,
+                   "Fix gsph/reference: partner {} of atom {} is no longer within the ghost cutoff: "
+                   "reset the reference more often (every/adaptive) or raise pair_style gsph "
+                   "cutfactor",
+                   partner[i][k], atom->tag[i]);
+      pindex[i][k] = domain->closest_image(i, j);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::grow_partners(int newmax)
+{
+  // memory->grow would reshuffle rows of a 2d array whose width changes: copy explicitly
+  const int nmax = MAX(nmax_local, 1);
+  tagint **p2 = nullptr;
+  double **b2 = nullptr;
+  int **i2 = nullptr;
+  memory->create(p2, nmax, newmax, "gsph/reference:partner");
+  memory->create(b2, nmax, 3 * newmax, "gsph/reference:bgrad");
+  memory->create(i2, nmax, newmax, "gsph/reference:pindex");
+  if (partner && npartner) {
+    for (int i = 0; i < atom->nlocal && i < nmax; i++) {
+      const int np = MAX(0, MIN(npartner[i], maxpartner));
+      for (int k = 0; k < np; k++) {
+        p2[i][k] = partner[i][k];
+        i2[i][k] = pindex[i][k];
+      }
+      memcpy(b2[i], bgrad[i], 3 * np * sizeof(double));
+    }
+  }
+  memory->destroy(partner);
+  memory->destroy(bgrad);
+  memory->destroy(pindex);
+  partner = p2;
+  bgrad = b2;
+  pindex = i2;
+  maxpartner = newmax;
+  maxexchange = 2 + 4 * maxpartner + NF;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::grow_arrays(int nmax)
+{
+  memory->grow(npartner, nmax, "gsph/reference:npartner");
+  memory->grow(partner, nmax, maxpartner, "gsph/reference:partner");
+  memory->grow(bgrad, nmax, 3 * maxpartner, "gsph/reference:bgrad");
+  memory->grow(pindex, nmax, maxpartner, "gsph/reference:pindex");
+  memory->grow(facc, nmax, NF, "gsph/reference:facc");
+  memory->grow(wvol, nmax, "gsph/reference:wvol");
+  nmax_local = nmax;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::copy_arrays(int i, int j, int)
+{
+  const int np = npartner[i];
+  npartner[j] = np;
+  for (int k = 0; k < np; k++) {
+    partner[j][k] = partner[i][k];
+    pindex[j][k] = pindex[i][k];
+  }
+  memcpy(bgrad[j], bgrad[i], 3 * np * sizeof(double));
+  memcpy(facc[j], facc[i], NF * sizeof(double));
+  wvol[j] = wvol[i];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::set_arrays(int i)
+{
+  npartner[i] = 0;
+  for (int k = 0; k < NF; k++) facc[i][k] = (k % 4 == 0) ? 1.0 : 0.0;
+  wvol[i] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::pack_exchange(int i, double *buf)
+{
+  int m = 0;
+  const int np = npartner[i];
+  buf[m++] = ubuf(np).d;
+  for (int k = 0; k < np; k++) buf[m++] = ubuf(partner[i][k]).d;
+  for (int k = 0; k < 3 * np; k++) buf[m++] = bgrad[i][k];
+  for (int k = 0; k < NF; k++) buf[m++] = facc[i][k];
+  buf[m++] = wvol[i];
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
+{
+  int m = 0;
+  const int np = static_cast<int>(ubuf(buf[m++]).i);
+  if (np > maxpartner) grow_partners(np);
+  npartner[nlocal] = np;
+  for (int k = 0; k < np; k++) partner[nlocal][k] = static_cast<tagint>(ubuf(buf[m++]).i);
+  for (int k = 0; k < 3 * np; k++) bgrad[nlocal][k] = buf[m++];
+  for (int k = 0; k < NF; k++) facc[nlocal][k] = buf[m++];
+  wvol[nlocal] = buf[m++];
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::pack_restart(int i, double *buf)
+{
+  const int n = pack_exchange(i, &buf[1]);
+  buf[0] = n + 1;
+  return n + 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  unpack_exchange(nlocal, &extra[nlocal][m + 1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::size_restart(int i)
+{
+  return 3 + 4 * npartner[i] + NF;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::maxsize_restart()
+{
+  return 3 + 4 * maxpartner + NF;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    double buf[5] = {static_cast<double>(built), static_cast<double>(last_reset),
+                     static_cast<double>(maxpartner), static_cast<double>(nresets),
+                     static_cast<double>(kernel_style)};
+    int size = 5 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(buf, sizeof(double), 5, fp);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::restart(char *buf)
+{
+  auto *list_ = reinterpret_cast<double *>(buf);
+  built = static_cast<int>(list_[0]);
+  last_reset = static_cast<bigint>(list_[1]);
+  const int mp = static_cast<int>(list_[2]);
+  nresets = static_cast<bigint>(list_[3]);
+  if (static_cast<int>(list_[4]) != kernel_style)
+    error->all(FLERR, "Fix gsph/reference: restart was written with a different kernel");
+  if (mp > maxpartner) grow_partners(mp);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::pack_forward_comm(int n, int *list_, double *buf, int, int *)
+{
+  const double *vfrac = atom->vfrac;
+  for (int k = 0; k < n; k++) buf[k] = vfrac[list_[k]];
+  return n;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *vfrac = atom->vfrac;
+  for (int k = 0; k < n; k++) vfrac[first + k] = buf[k];
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixGSPHReference::compute_vector(int n)
+{
+  if (n == 0) return static_cast<double>(nresets);
+  if (n == 1) return reset_time;
+  if (n == 2) return static_cast<double>(maxpartner);
+  return maxdev;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixGSPHReference::memory_usage()
+{
+  const double nmax = atom->nmax;
+  return nmax * (sizeof(int) + maxpartner * (sizeof(tagint) + sizeof(int) + 3 * sizeof(double)) +
+                 (NF + 1) * sizeof(double));
+}

@@ -1,0 +1,96 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(gsph/reference,FixGSPHReference);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_GSPH_REFERENCE_H
+#define LMP_FIX_GSPH_REFERENCE_H
+
+#include "fix.h"
+
+namespace GSPH {
+struct SmoothingWork;
+}
+
+namespace LAMMPS_NS {
+
+// Owns the reference configuration of Galerkin SPH: for every particle I its partners J and
+// the smoothed gradients B_IJ = grad N_J(X_I) (SCNI or nodal), the deformation accumulated up
+// to the last reset and the quadrature weight. The data travel with their atom (exchange,
+// restart); tags are resolved to local indices after every reneighboring.
+class FixGSPHReference : public Fix {
+  friend class PairGSPH;
+
+ public:
+  enum { UPDATED, TOTAL, EULERIAN };
+  enum { SCNI, NODAL };
+
+  FixGSPHReference(class LAMMPS *, int, char **);
+  ~FixGSPHReference() override;
+  int setmask() override;
+  void init() override;
+  void init_list(int, class NeighList *) override;
+  void setup_post_neighbor() override;
+  void setup_pre_force(int) override;
+  void post_neighbor() override;
+  void pre_force(int) override;
+
+  double memory_usage() override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double compute_vector(int) override;
+
+  // F_rel of local atom i w.r.t. the current reference, from the stored partners
+  void deformation(int i, double *F) const;
+  int kernel() const { return kernel_style; }
+
+ protected:
+  int kernel_style, integration, every;
+  double adaptive;        // reset when max |F_rel - I| exceeds this (0 = off)
+  double listfactor;      // candidate search radius = listfactor * max support radius
+  double rcond_min;
+  class NeighList *list;
+
+  int maxpartner, nmax_local;
+  int *npartner;
+  tagint **partner;
+  double **bgrad;    // 3*maxpartner per atom
+  double **facc;     // deformation gradient of the reference configuration (9)
+  double *wvol;      // quadrature weight of the particle in the reference configuration
+  int **pindex;      // local index of each partner, valid until the next reneighboring
+
+  int built;
+  bigint last_reset;
+  double maxdev;    // max |F_rel - I| of the last force evaluation, set by the pair
+  bigint nresets;
+  double reset_time;
+  double cutlist;
+  GSPH::SmoothingWork *work;
+
+  void reset_reference();
+  void build();
+  void resolve();
+  void grow_partners(int);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,60 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(gsph/wall,FixGSPHWall);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_GSPH_WALL_H
+#define LMP_FIX_GSPH_WALL_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+// A rigid plane (x, y or z = const, optionally moving at constant speed) that particles cannot
+// pass: platens and impact walls. Particles that reach it are held on it (slip: normal
+// motion only, released when pulled away; stick: all motion, for good). The force the body
+// exerts on the wall is the global vector (fx fy fz position).
+class FixGSPHWall : public Fix {
+ public:
+  FixGSPHWall(class LAMMPS *, int, char **);
+  ~FixGSPHWall() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void post_integrate() override;
+  void post_force(int) override;
+  double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+  double memory_usage() override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+
+ protected:
+  int dir, side, stick;    // side = +1: body above a lo wall, -1: below a hi wall
+  double pos, vel;
+  double fwall[3], fwall_all[3];
+  int force_flag;
+  double *captured;    // stick mode: 1 once the particle touched the wall
+
+  bool on_wall(int) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

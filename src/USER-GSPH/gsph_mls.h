@@ -1,0 +1,41 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH numerical core (no LAMMPS dependencies).
+   Moving-least-squares shape functions with a linear, locally scaled basis
+   (paper eqs. 10-23).
+------------------------------------------------------------------------- */
+
+#ifndef GSPH_MLS_H
+#define GSPH_MLS_H
+
+namespace GSPH {
+
+enum MLSStatus { MLS_OK = 0, MLS_TOO_FEW = 1, MLS_ILL_CONDITIONED = 2 };
+
+// A cloud of candidate nodes in structure-of-arrays form. Positions may be relative to any
+// origin (the caller picks it; the evaluation point must be in the same frame). The kernel is
+// centred at node J with its own support radius: N_J uses w(|x - x_J| / R_J).
+struct MLSNodes {
+  int n;                   // number of nodes
+  const double (*x)[3];    // positions
+  const double *vol;       // nodal volumes V_J (MLS weights are V_J w_J)
+  const double *R;         // support radii R_J
+};
+
+// MLS shape functions at point p, eq. 22 with the linear scaled basis of eq. 23,
+// p((y - x) / hs), where hs is a basis scale chosen by the caller (e.g. the local support
+// radius; N is mathematically independent of hs, hs only conditions the moment matrix M).
+//   dim = 2 (uses x,y only; z ignored) or 3.
+//   N[j] is written for every node j (exactly 0 outside its support).
+//   If dN != nullptr, dN[j][0..2] is the exact gradient of N_j at p, including the derivative
+//   of M (dN[j][2] = 0 in 2D).
+// Returns an MLSStatus. On failure N (and dN) are zeroed. *rcond (if non-null) receives the
+// LLT estimate of the reciprocal 1-norm condition number of M in the scaled basis (0 when
+// fewer than dim+1 nodes cover p). MLS_ILL_CONDITIONED when rcond < rcond_min (or M is not
+// positive definite, e.g. collinear nodes in 2D, coplanar nodes in 3D).
+// No heap allocation.
+int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
+              double (*dN)[3], double *rcond = nullptr, double rcond_min = 1e-10);
+
+}    // namespace GSPH
+
+#endif

@@ -1,0 +1,241 @@
+/* ----------------------------------------------------------------------
+   GSPH: Galerkin SPH numerical core (no LAMMPS dependencies).
+   Voronoi smoothing cells (voro++) and SCNI / nodal gradients.
+------------------------------------------------------------------------- */
+
+#include "gsph_smoothing.h"
+
+#include <voro++.hh>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace GSPH {
+
+namespace {
+  // A candidate cut plane, in the scaled frame of the cell (generator at 0, box [-1,1]^3).
+  struct Cut {
+    double d2, d[3];
+    int j;
+    bool operator<(const Cut &o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
+  };
+
+  // Distinct nodes closer than this (relative to bound) would give a degenerate bisector.
+  static constexpr double COINCIDENT_TOL = 1e-9;
+  // voro++ ids of the initial box walls z = -1 / z = +1 (dropped in 2D).
+  static constexpr int WALL_ZMIN = -5, WALL_ZMAX = -6;
+}    // namespace
+
+struct SmoothingWork::VoroScratch {
+  voro::voronoicell_neighbor vc;
+  std::vector<Cut> cuts;
+  std::vector<double> verts;
+  std::vector<int> fverts, nbrs;
+};
+
+SmoothingWork::SmoothingWork() = default;
+SmoothingWork::~SmoothingWork() = default;
+SmoothingWork::SmoothingWork(SmoothingWork &&) noexcept = default;
+SmoothingWork &SmoothingWork::operator=(SmoothingWork &&) noexcept = default;
+
+/* ---------------------------------------------------------------------- */
+
+int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
+                 VoronoiCell &cell, SmoothingWork &work)
+{
+  cell.faces.clear();
+  cell.volume = cell.rmax = 0.0;
+  for (int k = 0; k < 3; ++k) cell.x0[k] = xi[k];
+  if ((dim != 2 && dim != 3) || !(bound > 0.0) || !std::isfinite(bound)) return VORO_BAD_INPUT;
+  if (!work.voro) work.voro.reset(new SmoothingWork::VoroScratch);
+  SmoothingWork::VoroScratch &vs = *work.voro;
+
+  // Work in units of `bound` about xi: voro++ uses an absolute tolerance (1e-11), which is
+  // then relative to the cell size, independent of the user's length unit.
+  const double ib = 1.0 / bound;
+  // A plane at distance d/2 can only cut the box if d/2 < half-diagonal (xy only in 2D).
+  const double rmax2_box = dim;
+
+  vs.cuts.clear();
+  bool self_seen = false;
+  for (int j = 0; j < n; ++j) {
+    Cut c;
+    c.d[0] = (xj[j][0] - xi[0]) * ib;
+    c.d[1] = (xj[j][1] - xi[1]) * ib;
+    c.d[2] = dim == 3 ? (xj[j][2] - xi[2]) * ib : 0.0;
+    c.d2 = c.d[0] * c.d[0] + c.d[1] * c.d[1] + c.d[2] * c.d[2];
+    c.j = j;
+    if (c.d2 == 0.0) {
+      if (self_seen) return VORO_COINCIDENT;
+      self_seen = true;
+      continue;
+    }
+    if (c.d2 < COINCIDENT_TOL * COINCIDENT_TOL) return VORO_COINCIDENT;
+    if (c.d2 >= 4.0 * rmax2_box) continue;
+    vs.cuts.push_back(c);
+  }
+  // nearest first: the cell shrinks fastest and far planes can be skipped early
+  std::sort(vs.cuts.begin(), vs.cuts.end());
+
+  // Start from the box (voro++ wall ids -1..-6) and cut by the bisectors. A bisector that
+  // coincides with a box face (lattice with bound = dx/2) takes the face over, so such faces
+  // are labelled with the neighbour, not the box.
+  voro::voronoicell_neighbor &vc = vs.vc;
+  vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+  double rmax2 = rmax2_box;
+  for (const Cut &c : vs.cuts) {
+    if (c.d2 >= 4.0 * rmax2) break;
+    if (!vc.nplane(c.d[0], c.d[1], c.d[2], c.d2, c.j)) return VORO_DEGENERATE;
+    // max_radius_squared() returns 4 |v|^2 (voro++ stores doubled vertex coordinates);
+    // in 2D every vertex has z = +-1
+    rmax2 = std::min(rmax2, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0));
+  }
+
+  vc.vertices(vs.verts);    // relative to the generator, scaled
+  vc.face_vertices(vs.fverts);
+  vc.neighbors(vs.nbrs);
+  const double *v = vs.verts.data();
+
+  double r2max = 0.0;
+  const int nv = (int) vs.verts.size() / 3;
+  for (int i = 0; i < nv; ++i) {
+    const double *w = v + 3 * i;
+    const double r2 = w[0] * w[0] + w[1] * w[1] + (dim == 3 ? w[2] * w[2] : 0.0);
+    r2max = std::max(r2max, r2);
+  }
+  cell.rmax = std::sqrt(r2max) * bound;
+
+  // 2D: a side face of the prism of height 2 (scaled) becomes an edge of unit thickness
+  const double na_scale = dim == 3 ? bound * bound : 0.5 * bound;
+  double vol = 0.0;
+  const int nf = (int) vs.nbrs.size();
+  cell.faces.reserve(nf);
+  for (int f = 0, pos = 0; f < nf; ++f) {
+    const int cnt = vs.fverts[pos];
+    const int *idx = &vs.fverts[pos + 1];
+    pos += cnt + 1;
+    const int id = vs.nbrs[f];
+    if (dim == 2 && (id == WALL_ZMIN || id == WALL_ZMAX)) continue;
+    if (cnt < 3) continue;
+
+    // Exact area vector and centroid of the planar polygon by a fan about its first vertex:
+    // pass 1 sums the triangle area vectors, pass 2 weights the triangle centroids by their
+    // signed areas along A (orientation independent, correct for non-convex fans too).
+    const double *v0 = v + 3 * idx[0];
+    double A[3] = {0.0, 0.0, 0.0};
+    const int ntri = cnt - 2;
+    auto tri_area = [&](int t, double e1[3], double e2[3], double a[3]) {
+      const double *va = v + 3 * idx[t + 1], *vb = v + 3 * idx[t + 2];
+      for (int k = 0; k < 3; ++k) {
+        e1[k] = va[k] - v0[k];
+        e2[k] = vb[k] - v0[k];
+      }
+      a[0] = 0.5 * (e1[1] * e2[2] - e1[2] * e2[1]);
+      a[1] = 0.5 * (e1[2] * e2[0] - e1[0] * e2[2]);
+      a[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
+    };
+    double e1[3], e2[3], a[3];
+    for (int t = 0; t < ntri; ++t) {
+      tri_area(t, e1, e2, a);
+      for (int k = 0; k < 3; ++k) A[k] += a[k];
+    }
+    if (!(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] > 0.0)) continue;
+    double S[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
+    for (int t = 0; t < ntri; ++t) {
+      tri_area(t, e1, e2, a);
+      const double wt = a[0] * A[0] + a[1] * A[1] + a[2] * A[2];
+      wsum += wt;
+      for (int k = 0; k < 3; ++k) S[k] += wt * (e1[k] + e2[k]);
+    }
+    double C[3];
+    for (int k = 0; k < 3; ++k) C[k] = v0[k] + S[k] / (3.0 * wsum);
+    if (dim == 2) C[2] = A[2] = 0.0;    // side faces: centroid at mid-height, normal in-plane
+    // the generator (origin) is strictly inside, so the outward normal has c.na > 0
+    const double sgn = (C[0] * A[0] + C[1] * A[1] + C[2] * A[2]) < 0.0 ? -1.0 : 1.0;
+
+    CellFace face;
+    for (int k = 0; k < 3; ++k) {
+      face.c[k] = xi[k] + C[k] * bound;
+      face.na[k] = sgn * A[k] * na_scale;
+    }
+    if (dim == 2) face.c[2] = xi[2];
+    face.nb = id >= 0 ? id : -1;
+    vol += (C[0] * face.na[0] + C[1] * face.na[1] + C[2] * face.na[2]) * bound;
+    cell.faces.push_back(face);
+  }
+  // divergence theorem, consistent with the face data: V = (1/dim) sum_f (c_f - xi) . na_f
+  cell.volume = vol / dim;
+  if (!(cell.volume > 0.0)) return VORO_DEGENERATE;
+  return VORO_OK;
+}
+
+int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
+                 VoronoiCell &cell)
+{
+  static thread_local SmoothingWork work;
+  return voronoi_cell(dim, xi, n, xj, bound, cell, work);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, double hs,
+                   double (*B)[3], SmoothingWork &work, double *bad_face_dist)
+{
+  const int n = nodes.n;
+  for (int j = 0; j < n; ++j) B[j][0] = B[j][1] = B[j][2] = 0.0;
+  work.rcond_worst = std::numeric_limits<double>::infinity();
+  work.bad_face_dist = 0.0;
+  if (bad_face_dist) *bad_face_dist = 0.0;
+  if (!(cell.volume > 0.0) || cell.faces.empty()) return VORO_DEGENERATE;
+  if ((int) work.N.size() < n) work.N.resize(n);
+  double *N = work.N.data();
+
+  int worst = MLS_OK;
+  double bad = 0.0;
+  for (const CellFace &f : cell.faces) {
+    double rc = 0.0;
+    const int st = mls_shape(dim, f.c, nodes, hs, N, nullptr, &rc, work.rcond_min);
+    work.rcond_worst = std::min(work.rcond_worst, rc);
+    if (st != MLS_OK) {
+      worst = std::max(worst, st);
+      double r2 = 0.0;
+      for (int k = 0; k < dim; ++k) r2 += (f.c[k] - cell.x0[k]) * (f.c[k] - cell.x0[k]);
+      bad = std::max(bad, std::sqrt(r2));
+      continue;
+    }
+    if (worst != MLS_OK) continue;
+    for (int j = 0; j < n; ++j) {
+      const double Nj = N[j];
+      if (Nj == 0.0) continue;
+      B[j][0] += Nj * f.na[0];
+      B[j][1] += Nj * f.na[1];
+      B[j][2] += Nj * f.na[2];
+    }
+  }
+  if (worst != MLS_OK) {
+    for (int j = 0; j < n; ++j) B[j][0] = B[j][1] = B[j][2] = 0.0;
+    work.bad_face_dist = bad;
+    if (bad_face_dist) *bad_face_dist = bad;
+    return worst;
+  }
+  const double iv = 1.0 / cell.volume;
+  for (int j = 0; j < n; ++j) {
+    B[j][0] *= iv;
+    B[j][1] *= iv;
+    B[j][2] *= iv;
+  }
+  return MLS_OK;
+}
+
+int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs,
+                    double (*B)[3], SmoothingWork &work)
+{
+  if ((int) work.N.size() < nodes.n) work.N.resize(nodes.n);
+  double rc = 0.0;
+  const int st = mls_shape(dim, xi, nodes, hs, work.N.data(), B, &rc, work.rcond_min);
+  work.rcond_worst = rc;
+  return st;
+}
+
+}    // namespace GSPH

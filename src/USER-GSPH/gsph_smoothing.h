@@ -1,0 +1,93 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH numerical core (no LAMMPS dependencies).
+   Voronoi smoothing cells and stabilized conforming nodal integration (SCNI,
+   Chen et al. 2001; paper eq. 37 applied to the gradient of the shape functions).
+------------------------------------------------------------------------- */
+
+#ifndef GSPH_SMOOTHING_H
+#define GSPH_SMOOTHING_H
+
+#include "gsph_mls.h"
+
+#include <memory>
+#include <vector>
+
+namespace GSPH {
+
+// Error codes of voronoi_cell (distinct from MLSStatus so callers can tell them apart).
+enum VoronoiStatus {
+  VORO_OK = 0,
+  VORO_BAD_INPUT = 10,      // dim not 2/3, bound <= 0 or not finite
+  VORO_COINCIDENT = 11,     // a distinct candidate node (nearly) coincides with the generator
+  VORO_DEGENERATE = 12      // voro++ deleted the cell or produced a cell with no volume
+};
+
+struct CellFace {
+  double c[3];     // face centroid (same frame as the generator passed to voronoi_cell)
+  double na[3];    // outward normal * area (2D: outward normal * edge length, na[2] = 0)
+  int nb;          // index of the candidate node whose bisector made this face, -1 = box face
+};
+
+struct VoronoiCell {
+  double volume = 0;    // volume (2D: area), computed from the faces (divergence theorem)
+  double rmax = 0;      // max distance of a vertex from the generator (2D: in the xy plane)
+  double x0[3] = {0, 0, 0};    // generator position
+  std::vector<CellFace> faces;
+};
+
+// Reusable scratch for the functions below. Keep one per thread and reuse it across particles:
+// buffers only grow, so steady-state calls do not allocate.
+struct SmoothingWork {
+  std::vector<double> N;            // shape function values at one quadrature point
+  double rcond_min = 1e-10;         // MLS conditioning threshold used by scni/nodal_gradients
+  double rcond_worst = 0;           // out: smallest MLS rcond seen by the last gradient call
+  double bad_face_dist = 0;         // out: distance of the worst failing face centroid
+  struct VoroScratch;               // voro++ cell and face buffers (opaque, see .cpp)
+  std::unique_ptr<VoroScratch> voro;
+
+  SmoothingWork();
+  ~SmoothingWork();
+  SmoothingWork(SmoothingWork &&) noexcept;
+  SmoothingWork &operator=(SmoothingWork &&) noexcept;
+};
+
+// Voronoi cell of generator xi cut by the bisector planes with the candidate nodes xj
+// (same frame as xi; passing xi = 0 and relative xj gives the best round-off) and bounded by
+// the axis-aligned box of half-width `bound` about xi. Candidates at exactly zero distance are
+// taken to be xi itself and skipped (at most one); a second such node, or a distinct node
+// closer than 1e-9*bound, returns VORO_COINCIDENT.
+// The box is only a clip for free-surface particles: an interior cell is exact as long as it
+// lies inside the box. On a lattice of spacing dx, bound = dx/2 makes every cell exact (the
+// box faces coincide with the bisectors, which then own the faces: nb >= 0), so the cells tile
+// the body [min - dx/2, max + dx/2]. On an irregular cloud, interior cells need a larger
+// bound (about the cell's circumradius) to be exact; with a smaller one they are clipped and
+// neighbouring cells no longer share faces.
+// dim == 2: plane strain; the cell is a prism of unit thickness in z: volume = area, faces
+// with z normals are dropped, all face centroids have z = xi[2], xj[.][2] is ignored.
+// Face centroids and normals are exact for the planar polygons, so the divergence theorem
+// holds to round-off: sum_f na_f = 0, sum_f c_f (x) na_f = volume * I.
+int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
+                 VoronoiCell &cell, SmoothingWork &work);
+// Same, with a thread-local scratch.
+int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
+                 VoronoiCell &cell);
+
+// SCNI smoothed gradients: B[j] = (1/V) sum_faces N_j(c_f) na_f, one quadrature point per face
+// (its centroid), which integrates the linear part of the shape functions exactly, so
+// sum_j B_j = 0 and sum_j x_j (x) B_j = I to round-off (linear consistency / integration
+// constraint). `nodes` (same frame as the cell) must contain every node whose support covers a
+// face centroid, i.e. all nodes within cell.rmax + R_j of the generator. B is sized nodes.n.
+// hs = MLS basis scale (see mls_shape). Returns MLS_OK, or the worst MLS status over the faces;
+// then B is zeroed and *bad_face_dist (and work.bad_face_dist) receive the largest distance
+// from the generator of a failing face centroid. work.rcond_worst = smallest MLS rcond seen.
+int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, double hs,
+                   double (*B)[3], SmoothingWork &work, double *bad_face_dist = nullptr);
+
+// Plain nodal integration gradient (comparison option): B[j] = dN_j(xi). Linearly consistent
+// but not integration-constraint conforming, and unstable without stabilisation.
+int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs,
+                    double (*B)[3], SmoothingWork &work);
+
+}    // namespace GSPH
+
+#endif

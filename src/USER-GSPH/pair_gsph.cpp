@@ -1,0 +1,309 @@
+/* ----------------------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#include "pair_gsph.h"
+
+#include "atom.h"
+#include "citeme.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_gsph_material.h"
+#include "fix_gsph_reference.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+
+#include "gsph_material.h"
+#include "gsph_version.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static constexpr int NF = 9;
+static constexpr double BIG = 1.0e300;
+
+namespace {
+inline double det3(const double *F)
+{
+  return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+      F[2] * (F[3] * F[7] - F[4] * F[6]);
+}
+// C = A B for row-major 3x3
+inline void mul3(const double *A, const double *B, double *C)
+{
+  for (int a = 0; a < 3; a++)
+    for (int c = 0; c < 3; c++)
+      C[3 * a + c] = A[3 * a] * B[c] + A[3 * a + 1] * B[3 + c] + A[3 * a + 2] * B[6 + c];
+}
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+PairGSPH::PairGSPH(LAMMPS *lmp) :
+    Pair(lmp), cutfactor(2.0), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
+    wplastic(0.0), jmin(1.0), maxdev_local(0.0)
+{
+  if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
+  single_enable = 0;
+  restartinfo = 1;
+  one_coeff = 1;
+  manybody_flag = 1;
+  no_virial_fdotr_compute = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGSPH::~PairGSPH()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  double **defgrad = atom->smd_data_9;
+  double **stress = atom->smd_stress;
+  double *vfrac = atom->vfrac;
+  double *rmass = atom->rmass;
+  double *rho = atom->rho;
+  double *epsp = atom->eff_plastic_strain;
+  double *epsp_rate = atom->eff_plastic_strain_rate;
+  double *temperature = atom->temperature;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int dim = domain->dimension;
+  const double dt = update->dt;
+  const double inv_dim = 1.0 / dim;
+
+  const int *npartner = ref->npartner;
+  int **pindex = ref->pindex;
+  double **bgrad = ref->bgrad;
+  double **facc = ref->facc;
+  const double *wvol = ref->wvol;
+
+  double dtmin = BIG, jlo = BIG, maxdev = 0.0, wp = 0.0;
+  const int nmat = static_cast<int>(materials.size());
+
+  for (int i = 0; i < nlocal; i++) {
+    const int np = npartner[i];
+    if (np == 0) continue;
+    FixGSPHMaterial *mat = nullptr;
+    for (int m = 0; m < nmat; m++)
+      if (mask[i] & materials[m]->groupbit) {
+        mat = materials[m];
+        break;
+      }
+    if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
+
+    double Fr[NF], Ft[NF], sig[6], psi = 0.0, dwp = 0.0;
+    ref->deformation(i, Fr);
+    mul3(Fr, facc[i], Ft);
+    const int bad =
+        mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
+                           reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, mat->history(i),
+                           &epsp[i], &epsp_rate[i], mat->heat ? &temperature[i] : nullptr,
+                           reinterpret_cast<double(*)[6]>(sig), &psi, &dwp);
+    const double Jr = det3(Fr);
+    if (bad >= 0 || !(Jr > 0.0))
+      error->one(FLERR, "Pair gsph: atom {} has det(F) = {} (relative {}): the particle is inverted",
+                 atom->tag[i], det3(Ft), Jr);
+    for (int k = 0; k < NF; k++) defgrad[i][k] = Ft[k];
+    for (int k = 0; k < 6; k++) stress[i][k] = sig[k];
+
+    // first Piola-Kirchhoff stress w.r.t. the current reference: P = Jr sigma Fr^-T
+    const double iJ = 1.0 / Jr;
+    const double Ci[NF] = {(Fr[4] * Fr[8] - Fr[5] * Fr[7]) * iJ, (Fr[5] * Fr[6] - Fr[3] * Fr[8]) * iJ,
+                           (Fr[3] * Fr[7] - Fr[4] * Fr[6]) * iJ, (Fr[2] * Fr[7] - Fr[1] * Fr[8]) * iJ,
+                           (Fr[0] * Fr[8] - Fr[2] * Fr[6]) * iJ, (Fr[1] * Fr[6] - Fr[0] * Fr[7]) * iJ,
+                           (Fr[1] * Fr[5] - Fr[2] * Fr[4]) * iJ, (Fr[2] * Fr[3] - Fr[0] * Fr[5]) * iJ,
+                           (Fr[0] * Fr[4] - Fr[1] * Fr[3]) * iJ};    // Fr^-T, row-major
+    const double S[NF] = {sig[0], sig[3], sig[4], sig[3], sig[1], sig[5], sig[4], sig[5], sig[2]};
+    double P[NF];
+    mul3(S, Ci, P);
+    const double wJ = wvol[i] * Jr;
+    for (int k = 0; k < NF; k++) P[k] *= wJ;
+
+    const int *jp = pindex[i];
+    const double *b = bgrad[i];
+    for (int k = 0; k < np; k++, b += 3) {
+      double *fj = f[jp[k]];
+      fj[0] -= P[0] * b[0] + P[1] * b[1] + P[2] * b[2];
+      fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
+      fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
+    }
+
+    // bookkeeping: density, energies, stable step, distortion since the reset
+    const double vcur = Jr * vfrac[i];
+    rho[i] = rmass[i] / vcur;
+    const double v0 = vfrac[i] / det3(facc[i]);
+    wp += dwp * v0;
+    if (eflag) {
+      const double e = psi * v0;
+      if (eflag_global) eng_vdwl += e;
+      if (eflag_atom) eatom[i] += e;
+    }
+    const double size = std::pow(vcur, inv_dim);
+    dtmin = MIN(dtmin, size / mat->c0);
+    jlo = MIN(jlo, Jr * det3(facc[i]));
+    double dev = 0.0;
+    for (int k = 0; k < NF; k++) dev = MAX(dev, fabs(Fr[k] - ((k % 4 == 0) ? 1.0 : 0.0)));
+    maxdev = MAX(maxdev, dev);
+  }
+
+  dt_stable = dtmin;
+  jmin = jlo;
+  wplastic += wp;
+  if (ref->adaptive > 0.0) MPI_Allreduce(&maxdev, &ref->maxdev, 1, MPI_DOUBLE, MPI_MAX, world);
+  else ref->maxdev = maxdev;
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   pair_style gsph [cutfactor c]: ghost cutoff = c * max support radius; the margin over
+   the partner search radius covers partners drifting apart between resets
+------------------------------------------------------------------------- */
+
+void PairGSPH::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "cutfactor") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph cutfactor", error);
+      cutfactor = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (cutfactor <= 1.0)
+        error->all(FLERR, iarg + 1, "Pair gsph: cutfactor must be > 1, got {}", cutfactor);
+      iarg += 2;
+    } else {
+      error->all(FLERR, iarg, "Unknown pair_style gsph keyword: {}", arg[iarg]);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::coeff(int narg, char **arg)
+{
+  if (narg != 2) error->all(FLERR, "Pair coeff for gsph takes no parameters: pair_coeff * *");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo_, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo_, jhi, error);
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo_, i); j <= jhi; j++) setflag[i][j] = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::init_style()
+{
+  if (atom->get_style() != "gsph")
+    error->all(FLERR, "Pair gsph requires atom_style gsph, not {}", atom->get_style());
+  if (force->newton_pair == 0) error->all(FLERR, "Pair gsph requires newton pair on");
+
+  auto refs = modify->get_fix_by_style("^gsph/reference$");
+  if (refs.empty())
+    error->all(FLERR, "Pair gsph requires fix gsph/reference (the reference configuration)");
+  ref = dynamic_cast<FixGSPHReference *>(refs[0]);
+
+  materials.clear();
+  for (auto *ifix : modify->get_fix_by_style("^gsph/material$"))
+    materials.push_back(dynamic_cast<FixGSPHMaterial *>(ifix));
+  if (materials.empty()) error->all(FLERR, "Pair gsph requires at least one fix gsph/material");
+
+  // every particle with shape data needs exactly one material: fail at setup, not mid-run
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & ref->groupbit)) continue;
+    int n = 0;
+    for (auto *m : materials)
+      if (mask[i] & m->groupbit) n++;
+    if (n == 0)
+      error->one(FLERR, "Pair gsph: atom {} is in no fix gsph/material group", atom->tag[i]);
+    if (n > 1)
+      error->one(FLERR, "Pair gsph: atom {} is in the groups of {} fix gsph/material", atom->tag[i],
+                 n);
+  }
+
+  double rone = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) rone = MAX(rone, atom->radius[i]);
+  MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (rmax <= 0.0) error->all(FLERR, "Pair gsph: all support radii are zero: set the radius");
+  cut_global = cutfactor * rmax;
+  // no neighbour list of its own: the partners live in fix gsph/reference
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGSPH::init_one(int, int)
+{
+  return cut_global;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+}
+
+void PairGSPH::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = 1;
+}
+
+void PairGSPH::write_restart_settings(FILE *fp)
+{
+  fwrite(&cutfactor, sizeof(double), 1, fp);
+}
+
+void PairGSPH::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &cutfactor, sizeof(double), 1, fp, nullptr, error);
+  MPI_Bcast(&cutfactor, 1, MPI_DOUBLE, 0, world);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairGSPH::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "cutfactor") == 0) return &cutfactor;
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGSPH::memory_usage()
+{
+  return Pair::memory_usage();
+}

@@ -1,0 +1,56 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(gsph,PairGSPH);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_GSPH_H
+#define LMP_PAIR_GSPH_H
+
+#include "pair.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+// Internal forces of Galerkin SPH (paper eq. 36): f_J -= w_I P_I B_IJ summed over particles I
+// and their reference partners J, with F_I from the same B_IJ. The shape data come from
+// fix gsph/reference, the stresses from the fix gsph/material of each particle's group.
+class PairGSPH : public Pair {
+ public:
+  PairGSPH(class LAMMPS *);
+  ~PairGSPH() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+  double memory_usage() override;
+
+  double stable_dt() const { return dt_stable; }    // min over local particles of size / c
+  double dissipated() const { return wplastic; }    // local plastic work so far
+  double min_J() const { return jmin; }
+
+ protected:
+  double cutfactor, cut_global, rmax;
+  class FixGSPHReference *ref;
+  std::vector<class FixGSPHMaterial *> materials;
+  double dt_stable, wplastic, jmin, maxdev_local;
+
+  void allocate();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
