@@ -334,7 +334,7 @@ namespace {
       // r(0) = phi > 0 and r(q_tr/3G) = -sigma_y <= 0 bracket the root
       double lo = 0.0, hi = q_tr / threeG;
       double x = phi / (threeG + dY0 * th0);
-      if (!(x > 0.0 && x < hi)) x = 0.5 * hi;
+      if (!(x > 0.0 && x <= hi)) x = 0.5 * hi;
       for (int it = 0; it < kMaxReturnIter; ++it) {
         double dr;
         const double r = residual(x, dr);
@@ -344,7 +344,7 @@ namespace {
           hi = x;
         if (std::fabs(r) <= kReturnTol * q_tr || hi - lo <= kBracketTol * hi) break;
         double xn = x - r / dr;
-        if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);    // safeguard: bisect
+        if (!(xn > lo && xn <= hi)) xn = 0.5 * (lo + hi);    // safeguard: bisect
         x = xn;
       }
       dep = x;

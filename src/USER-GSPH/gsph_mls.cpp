@@ -16,9 +16,7 @@
 
 #include "gsph_kernel.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-
+#include <algorithm>
 #include <cmath>
 
 namespace GSPH {
@@ -32,95 +30,178 @@ namespace {
       for (int j = 0; j < n; ++j) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
   }
 
+  // sup[0..cap) receives the covering nodes; if they do not fit, pass 2 scans all nodes.
   template <int D>
   int mls_shape_impl(const double p[3], const MLSNodes &nodes, double hs, double *N,
-                     double (*dN)[3], double *rcond, double rcond_min)
+                     double (*dN)[3], double *rcond, double rcond_min, int *sup, int cap, int &nsup)
   {
     static constexpr int NB = D + 1;    // size of the linear basis
-    using Mat = Eigen::Matrix<double, NB, NB>;
-    using Vec = Eigen::Matrix<double, NB, 1>;
 
     const int n = nodes.n;
     const double ihs = 1.0 / hs;
     const bool grad = dN != nullptr;
 
-    Mat M = Mat::Zero();
-    Mat dM[D];
-    for (int k = 0; k < D; ++k) dM[k].setZero();
+    // upper triangles of M and dM/dx_k, accumulated as plain scalars (no aliasing, unrolled)
+    double m[NB][NB] = {};
+    double dm[D][NB][NB] = {};
 
     // pass 1: weights (stored in N), weight gradients (stored in dN), moment matrices
-    int nsup = 0;
+    nsup = 0;
     for (int j = 0; j < n; ++j) {
-      double d[D];
+      double q[NB];
       double r2 = 0.0;
       for (int k = 0; k < D; ++k) {
-        d[k] = nodes.x[j][k] - p[k];
-        r2 += d[k] * d[k];
+        q[k + 1] = nodes.x[j][k] - p[k];
+        r2 += q[k + 1] * q[k + 1];
       }
       const double R = nodes.R[j];
-      if (!(r2 < R * R) || !(nodes.vol[j] > 0.0)) {
-        N[j] = 0.0;
-        if (grad) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
-        continue;
-      }
+      N[j] = 0.0;
+      if (grad) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
+      if (!(r2 < R * R) || !(nodes.vol[j] > 0.0)) continue;
       const double r = std::sqrt(r2);
       const double s = r / R;
       const double phi = nodes.vol[j] * kernel_w(s);
-      if (!(phi > 0.0)) {
-        N[j] = 0.0;
-        if (grad) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
-        continue;
-      }
+      if (!(phi > 0.0)) continue;
+      if (nsup < cap) sup[nsup] = j;
       ++nsup;
-      Vec q;
-      q(0) = 1.0;
-      for (int k = 0; k < D; ++k) q(k + 1) = d[k] * ihs;
-      const Mat qq = q * q.transpose();
-      M.noalias() += phi * qq;
+      q[0] = 1.0;
+      for (int k = 0; k < D; ++k) q[k + 1] *= ihs;
       N[j] = phi;
+      for (int a = 0; a < NB; ++a) {
+        const double pa = phi * q[a];
+        for (int b = a; b < NB; ++b) m[a][b] += pa * q[b];
+      }
       if (grad) {
-        // d phi / d x_k with x the evaluation point: d s / d x_k = -d_k / (r R)
-        const double f = r > 0.0 ? -nodes.vol[j] * kernel_dwds(s) / (r * R) : 0.0;
+        // d phi / d x_k with x the evaluation point: d s / d x_k = -(x_J - x)_k / (r R)
+        const double f = r > 0.0 ? -nodes.vol[j] * kernel_dwds(s) * hs / (r * R) : 0.0;
         for (int k = 0; k < D; ++k) {
-          dN[j][k] = f * d[k];
-          dM[k].noalias() += dN[j][k] * qq;
+          const double dphi = f * q[k + 1];
+          dN[j][k] = dphi;
+          for (int a = 0; a < NB; ++a) {
+            const double pa = dphi * q[a];
+            for (int b = a; b < NB; ++b) dm[k][a][b] += pa * q[b];
+          }
         }
-        if (D == 2) dN[j][2] = 0.0;
       }
     }
 
     if (nsup < NB) {
       if (rcond) *rcond = 0.0;
       zero_output(n, N, dN);
+      nsup = 0;
       return MLS_TOO_FEW;
     }
 
-    const Eigen::LLT<Mat> llt(M);
-    const double rc = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+    // Cholesky M = L L^T and the explicit inverse M^-1 = L^-T L^-1, hand-unrolled for the tiny
+    // fixed size (Eigen's matrix-RHS solve takes a generic blocked path that dominated the
+    // cost). The inverse gives the exact 1-norm condition number, and b = M^-1 e1, c_k are
+    // then matrix-vector products.
+    for (int a = 0; a < NB; ++a)
+      for (int e = 0; e < a; ++e) m[a][e] = m[e][a];
+    double rc = 0.0;
+    double Minv[NB][NB];
+    {
+      double L[NB][NB] = {}, Li[NB][NB] = {};
+      bool spd = true;
+      for (int j = 0; j < NB && spd; ++j) {
+        double d = m[j][j];
+        for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+        if (!(d > 0.0)) {
+          spd = false;
+          break;
+        }
+        L[j][j] = std::sqrt(d);
+        const double il = 1.0 / L[j][j];
+        for (int i = j + 1; i < NB; ++i) {
+          double v = m[i][j];
+          for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+          L[i][j] = v * il;
+        }
+      }
+      if (spd) {
+        for (int j = 0; j < NB; ++j) {
+          Li[j][j] = 1.0 / L[j][j];
+          for (int i = j + 1; i < NB; ++i) {
+            double v = 0.0;
+            for (int k = j; k < i; ++k) v -= L[i][k] * Li[k][j];
+            Li[i][j] = v / L[i][i];
+          }
+        }
+        for (int a = 0; a < NB; ++a)
+          for (int e = a; e < NB; ++e) {
+            double v = 0.0;
+            for (int k = e; k < NB; ++k) v += Li[k][a] * Li[k][e];
+            Minv[a][e] = Minv[e][a] = v;
+          }
+        double nm = 0.0, ni = 0.0;
+        for (int e = 0; e < NB; ++e) {
+          double sm = 0.0, si = 0.0;
+          for (int a = 0; a < NB; ++a) {
+            sm += std::fabs(m[a][e]);
+            si += std::fabs(Minv[a][e]);
+          }
+          nm = std::max(nm, sm);
+          ni = std::max(ni, si);
+        }
+        rc = (nm > 0.0 && ni > 0.0 && std::isfinite(ni)) ? 1.0 / (nm * ni) : 0.0;
+      }
+    }
     if (rcond) *rcond = rc;
     if (!(rc >= rcond_min)) {
       zero_output(n, N, dN);
+      nsup = 0;
       return MLS_ILL_CONDITIONED;
     }
 
-    const Vec b = llt.solve(Vec::Unit(0));
-    Vec c[D];
+    double b[NB];
+    for (int a = 0; a < NB; ++a) b[a] = Minv[a][0];
+    double c[D][NB];
     if (grad)
-      for (int k = 0; k < D; ++k) c[k] = llt.solve(Vec::Unit(k + 1) * ihs - dM[k] * b);
+      for (int k = 0; k < D; ++k) {
+        // rhs = e_{k+1} / hs - dM_k b  (dM_k symmetric, upper triangle stored)
+        double rhs[NB];
+        for (int a = 0; a < NB; ++a) {
+          double v = a == k + 1 ? ihs : 0.0;
+          for (int e = 0; e < NB; ++e) v -= (a <= e ? dm[k][a][e] : dm[k][e][a]) * b[e];
+          rhs[a] = v;
+        }
+        for (int a = 0; a < NB; ++a) {
+          double v = 0.0;
+          for (int e = 0; e < NB; ++e) v += Minv[a][e] * rhs[e];
+          c[k][a] = v;
+        }
+      }
 
     // pass 2: shape functions and gradients of the covering nodes
-    for (int j = 0; j < n; ++j) {
+    const bool listed = nsup <= cap;
+    const int nloop = listed ? nsup : n;
+    for (int i = 0; i < nloop; ++i) {
+      const int j = listed ? sup[i] : i;
       const double phi = N[j];
       if (phi == 0.0) continue;
-      Vec q;
-      q(0) = 1.0;
-      for (int k = 0; k < D; ++k) q(k + 1) = (nodes.x[j][k] - p[k]) * ihs;
-      const double bq = b.dot(q);
+      double q[NB];
+      q[0] = 1.0;
+      for (int k = 0; k < D; ++k) q[k + 1] = (nodes.x[j][k] - p[k]) * ihs;
+      double bq = 0.0;
+      for (int a = 0; a < NB; ++a) bq += b[a] * q[a];
       N[j] = phi * bq;
       if (grad)
-        for (int k = 0; k < D; ++k) dN[j][k] = phi * c[k].dot(q) + dN[j][k] * bq;
+        for (int k = 0; k < D; ++k) {
+          double cq = 0.0;
+          for (int a = 0; a < NB; ++a) cq += c[k][a] * q[a];
+          dN[j][k] = phi * cq + dN[j][k] * bq;
+        }
     }
     return MLS_OK;
+  }
+
+  static constexpr int LOCAL_SUPPORT = 256;    // stack buffer of mls_shape
+
+  int dispatch(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
+               double (*dN)[3], double *rcond, double rcond_min, int *sup, int cap, int &nsup)
+  {
+    if (dim == 2) return mls_shape_impl<2>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
+    return mls_shape_impl<3>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
   }
 
 }    // namespace
@@ -128,8 +209,18 @@ namespace {
 int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
               double (*dN)[3], double *rcond, double rcond_min)
 {
-  if (dim == 2) return mls_shape_impl<2>(p, nodes, hs, N, dN, rcond, rcond_min);
-  return mls_shape_impl<3>(p, nodes, hs, N, dN, rcond, rcond_min);
+  int sup[LOCAL_SUPPORT];
+  int nsup = 0;
+  return dispatch(dim, p, nodes, hs, N, dN, rcond, rcond_min, sup, LOCAL_SUPPORT, nsup);
+}
+
+int mls_shape_support(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
+                      double (*dN)[3], int *support, int *nsupport, double *rcond, double rcond_min)
+{
+  int nsup = 0;
+  const int st = dispatch(dim, p, nodes, hs, N, dN, rcond, rcond_min, support, nodes.n, nsup);
+  *nsupport = nsup;
+  return st;
 }
 
 }    // namespace GSPH

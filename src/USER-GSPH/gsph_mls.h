@@ -29,12 +29,19 @@ struct MLSNodes {
 //   If dN != nullptr, dN[j][0..2] is the exact gradient of N_j at p, including the derivative
 //   of M (dN[j][2] = 0 in 2D).
 // Returns an MLSStatus. On failure N (and dN) are zeroed. *rcond (if non-null) receives the
-// LLT estimate of the reciprocal 1-norm condition number of M in the scaled basis (0 when
-// fewer than dim+1 nodes cover p). MLS_ILL_CONDITIONED when rcond < rcond_min (or M is not
+// reciprocal 1-norm condition number 1/(|M|_1 |M^-1|_1) of M in the scaled basis (0 when
+// fewer than dim+1 nodes cover p or M is not positive definite). MLS_ILL_CONDITIONED when rcond < rcond_min (or M is not
 // positive definite, e.g. collinear nodes in 2D, coplanar nodes in 3D).
 // No heap allocation.
 int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
               double (*dN)[3], double *rcond = nullptr, double rcond_min = 1e-10);
+
+// Same as mls_shape, and also lists the nodes with N[j] possibly nonzero in
+// support[0..*nsupport) (support must hold nodes.n ints; *nsupport = 0 on failure), so callers
+// can skip the zeros. rcond is the exact 1-norm reciprocal condition number in both.
+int mls_shape_support(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
+                      double (*dN)[3], int *support, int *nsupport, double *rcond = nullptr,
+                      double rcond_min = 1e-10);
 
 }    // namespace GSPH
 

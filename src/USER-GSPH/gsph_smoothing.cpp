@@ -177,6 +177,20 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   return voronoi_cell(dim, xi, n, xj, bound, cell, work);
 }
 
+int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
+                          double bound_interior, double bound_surface, VoronoiCell &cell,
+                          SmoothingWork &work, bool *surface)
+{
+  if (surface) *surface = false;
+  const int st = voronoi_cell(dim, xi, n, xj, bound_interior, cell, work);
+  if (st != VORO_OK) return st;
+  bool open = false;
+  for (const CellFace &f : cell.faces) open |= f.nb < 0;
+  if (!open) return VORO_OK;
+  if (surface) *surface = true;
+  return voronoi_cell(dim, xi, n, xj, bound_surface, cell, work);
+}
+
 /* ---------------------------------------------------------------------- */
 
 int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, double hs,
@@ -189,13 +203,17 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
   if (bad_face_dist) *bad_face_dist = 0.0;
   if (!(cell.volume > 0.0) || cell.faces.empty()) return VORO_DEGENERATE;
   if ((int) work.N.size() < n) work.N.resize(n);
+  if ((int) work.support.size() < n) work.support.resize(n);
   double *N = work.N.data();
+  int *sup = work.support.data();
 
   int worst = MLS_OK;
   double bad = 0.0;
   for (const CellFace &f : cell.faces) {
     double rc = 0.0;
-    const int st = mls_shape(dim, f.c, nodes, hs, N, nullptr, &rc, work.rcond_min);
+    int nsup = 0;
+    const int st =
+        mls_shape_support(dim, f.c, nodes, hs, N, nullptr, sup, &nsup, &rc, work.rcond_min);
     work.rcond_worst = std::min(work.rcond_worst, rc);
     if (st != MLS_OK) {
       worst = std::max(worst, st);
@@ -205,9 +223,9 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
       continue;
     }
     if (worst != MLS_OK) continue;
-    for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < nsup; ++i) {
+      const int j = sup[i];
       const double Nj = N[j];
-      if (Nj == 0.0) continue;
       B[j][0] += Nj * f.na[0];
       B[j][1] += Nj * f.na[1];
       B[j][2] += Nj * f.na[2];
@@ -228,8 +246,8 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
   return MLS_OK;
 }
 
-int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs,
-                    double (*B)[3], SmoothingWork &work)
+int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs, double (*B)[3],
+                    SmoothingWork &work)
 {
   if ((int) work.N.size() < nodes.n) work.N.resize(nodes.n);
   double rc = 0.0;

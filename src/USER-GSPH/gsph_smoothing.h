@@ -17,9 +17,9 @@ namespace GSPH {
 // Error codes of voronoi_cell (distinct from MLSStatus so callers can tell them apart).
 enum VoronoiStatus {
   VORO_OK = 0,
-  VORO_BAD_INPUT = 10,      // dim not 2/3, bound <= 0 or not finite
-  VORO_COINCIDENT = 11,     // a distinct candidate node (nearly) coincides with the generator
-  VORO_DEGENERATE = 12      // voro++ deleted the cell or produced a cell with no volume
+  VORO_BAD_INPUT = 10,     // dim not 2/3, bound <= 0 or not finite
+  VORO_COINCIDENT = 11,    // a distinct candidate node (nearly) coincides with the generator
+  VORO_DEGENERATE = 12     // voro++ deleted the cell or produced a cell with no volume
 };
 
 struct CellFace {
@@ -29,8 +29,8 @@ struct CellFace {
 };
 
 struct VoronoiCell {
-  double volume = 0;    // volume (2D: area), computed from the faces (divergence theorem)
-  double rmax = 0;      // max distance of a vertex from the generator (2D: in the xy plane)
+  double volume = 0;           // volume (2D: area), computed from the faces (divergence theorem)
+  double rmax = 0;             // max distance of a vertex from the generator (2D: in the xy plane)
   double x0[3] = {0, 0, 0};    // generator position
   std::vector<CellFace> faces;
 };
@@ -38,11 +38,12 @@ struct VoronoiCell {
 // Reusable scratch for the functions below. Keep one per thread and reuse it across particles:
 // buffers only grow, so steady-state calls do not allocate.
 struct SmoothingWork {
-  std::vector<double> N;            // shape function values at one quadrature point
-  double rcond_min = 1e-10;         // MLS conditioning threshold used by scni/nodal_gradients
-  double rcond_worst = 0;           // out: smallest MLS rcond seen by the last gradient call
-  double bad_face_dist = 0;         // out: distance of the worst failing face centroid
-  struct VoroScratch;               // voro++ cell and face buffers (opaque, see .cpp)
+  std::vector<double> N;       // shape function values at one quadrature point
+  std::vector<int> support;    // nodes covering that point
+  double rcond_min = 1e-10;    // MLS conditioning threshold used by scni/nodal_gradients
+  double rcond_worst = 0;      // out: smallest MLS rcond seen by the last gradient call
+  double bad_face_dist = 0;    // out: distance of the worst failing face centroid
+  struct VoroScratch;          // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
   SmoothingWork();
@@ -72,6 +73,16 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
                  VoronoiCell &cell);
 
+// Two-box variant for irregular clouds: the cell is first built with bound_interior (large
+// enough to contain the exact Voronoi cell of an interior particle, e.g. 1.0 V^(1/dim); with
+// 0.5 V^(1/dim) every interior cell of a 10%-perturbed lattice gets clipped and the cells no
+// longer tile). If that cell still has a box face the particle is on a free surface, and the
+// cell is rebuilt with bound_surface (e.g. 0.5 V^(1/dim)) so it does not bulge outwards.
+// Returns as voronoi_cell; *surface (if non-null) = whether the second box was used.
+int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
+                          double bound_interior, double bound_surface, VoronoiCell &cell,
+                          SmoothingWork &work, bool *surface = nullptr);
+
 // SCNI smoothed gradients: B[j] = (1/V) sum_faces N_j(c_f) na_f, one quadrature point per face
 // (its centroid), which integrates the linear part of the shape functions exactly, so
 // sum_j B_j = 0 and sum_j x_j (x) B_j = I to round-off (linear consistency / integration
@@ -85,8 +96,8 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
 
 // Plain nodal integration gradient (comparison option): B[j] = dN_j(xi). Linearly consistent
 // but not integration-constraint conforming, and unstable without stabilisation.
-int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs,
-                    double (*B)[3], SmoothingWork &work);
+int nodal_gradients(int dim, const double xi[3], const MLSNodes &nodes, double hs, double (*B)[3],
+                    SmoothingWork &work);
 
 }    // namespace GSPH
 

@@ -62,24 +62,24 @@ std::vector<std::array<double, 3>> probe_points(int dim, int n)
   auto add = [&](double a, double b, double c) {
     pts.push_back({ORIGIN[0] + a, ORIGIN[1] + b, ORIGIN[2] + (dim == 3 ? c : 0.0)});
   };
-  add(mid, mid, mid);                                  // interior
+  add(mid, mid, mid);                                        // interior
   add(mid + 0.37 * DX, mid - 0.21 * DX, mid + 0.13 * DX);    // interior, off-node
-  add(2 * DX, 1 * DX, 2 * DX);                         // on a node
-  add(lo, mid + 0.3 * DX, mid - 0.2 * DX);             // face (outside the node hull)
-  add(mid - 0.1 * DX, hi, mid + 0.4 * DX);             // face
-  add(0.0, 0.0, 0.0);                                  // corner node
-  add(lo, lo, mid);                                    // edge
-  add(lo, lo, lo);                                     // corner of the block
-  add(hi, hi, hi);                                     // opposite corner
-  add(hi, 0.25 * DX, lo);                              // edge
+  add(2 * DX, 1 * DX, 2 * DX);                               // on a node
+  add(lo, mid + 0.3 * DX, mid - 0.2 * DX);                   // face (outside the node hull)
+  add(mid - 0.1 * DX, hi, mid + 0.4 * DX);                   // face
+  add(0.0, 0.0, 0.0);                                        // corner node
+  add(lo, lo, mid);                                          // edge
+  add(lo, lo, lo);                                           // corner of the block
+  add(hi, hi, hi);                                           // opposite corner
+  add(hi, 0.25 * DX, lo);                                    // edge
   return pts;
 }
 
 struct Sums {
-  double s0;           // sum N - 1
-  double s1[3];        // sum N x_j - p
-  double g0[3];        // sum dN
-  double g1[3][3];     // sum x_j (x) dN - I
+  double s0;          // sum N - 1
+  double s1[3];       // sum N x_j - p
+  double g0[3];       // sum dN
+  double g1[3][3];    // sum x_j (x) dN - I
 };
 
 Sums reproduction(const Cloud &c, const double p[3], int &status, double *rcond = nullptr)
@@ -161,9 +161,9 @@ TEST(MLS, ZeroOutsideSupport)
   std::vector<double> N(n);
   std::vector<std::array<double, 3>> dN(n);
   const double p[3] = {ORIGIN[0] + 2.3 * DX, ORIGIN[1] + 2.6 * DX, ORIGIN[2] + 1.9 * DX};
-  ASSERT_EQ(mls_shape(3, p, c.nodes(), 2.0 * DX, N.data(),
-                      reinterpret_cast<double(*)[3]>(dN.data())),
-            MLS_OK);
+  ASSERT_EQ(
+      mls_shape(3, p, c.nodes(), 2.0 * DX, N.data(), reinterpret_cast<double(*)[3]>(dN.data())),
+      MLS_OK);
   int inside = 0;
   for (int j = 0; j < n; ++j) {
     const double r = std::sqrt(std::pow(c.x[j][0] - p[0], 2) + std::pow(c.x[j][1] - p[1], 2) +
@@ -190,9 +190,9 @@ void expect_gradient_matches_fd(const Cloud &c, const std::vector<std::array<dou
   std::vector<std::array<double, 3>> dN(n);
   static constexpr double h = 1e-6;    // = 1e-5 DX
   for (const auto &pa : pts) {
-    ASSERT_EQ(mls_shape(c.dim, pa.data(), nodes, hs, N.data(),
-                        reinterpret_cast<double(*)[3]>(dN.data())),
-              MLS_OK);
+    ASSERT_EQ(
+        mls_shape(c.dim, pa.data(), nodes, hs, N.data(), reinterpret_cast<double(*)[3]>(dN.data())),
+        MLS_OK);
     double gmax = 0.0;
     for (int j = 0; j < n; ++j)
       for (int a = 0; a < c.dim; ++a) gmax = std::max(gmax, std::fabs(dN[j][a]));
@@ -212,8 +212,7 @@ void expect_gradient_matches_fd(const Cloud &c, const std::vector<std::array<dou
 
 TEST(MLS, GradientMatchesFiniteDifference2D)
 {
-  expect_gradient_matches_fd(make_block(2, 10, 2.2 * DX, 0.25, 0.2, 0.3, 11),
-                             probe_points(2, 10));
+  expect_gradient_matches_fd(make_block(2, 10, 2.2 * DX, 0.25, 0.2, 0.3, 11), probe_points(2, 10));
 }
 
 TEST(MLS, GradientMatchesFiniteDifference3D)
@@ -229,12 +228,12 @@ TEST(MLS, IndependentOfBasisScale)
   std::vector<double> N1(n), N2(n);
   std::vector<std::array<double, 3>> d1(n), d2(n);
   const double p[3] = {ORIGIN[0] + 1.7 * DX, ORIGIN[1] - 0.4 * DX, ORIGIN[2] + 2.2 * DX};
-  ASSERT_EQ(mls_shape(3, p, c.nodes(), 2.2 * DX, N1.data(),
-                      reinterpret_cast<double(*)[3]>(d1.data())),
-            MLS_OK);
-  ASSERT_EQ(mls_shape(3, p, c.nodes(), 0.7 * DX, N2.data(),
-                      reinterpret_cast<double(*)[3]>(d2.data())),
-            MLS_OK);
+  ASSERT_EQ(
+      mls_shape(3, p, c.nodes(), 2.2 * DX, N1.data(), reinterpret_cast<double(*)[3]>(d1.data())),
+      MLS_OK);
+  ASSERT_EQ(
+      mls_shape(3, p, c.nodes(), 0.7 * DX, N2.data(), reinterpret_cast<double(*)[3]>(d2.data())),
+      MLS_OK);
   for (int j = 0; j < n; ++j) {
     EXPECT_NEAR(N1[j], N2[j], 1e-13);
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(d1[j][a], d2[j][a], 1e-12);
@@ -252,12 +251,12 @@ TEST(MLS, TwoDimensionalIgnoresZ)
   std::vector<double> N1(n), N2(n);
   std::vector<std::array<double, 3>> d1(n), d2(n);
   const double p[3] = {ORIGIN[0] + 3.3 * DX, ORIGIN[1] + 4.1 * DX, 17.0};
-  ASSERT_EQ(mls_shape(2, p, c.nodes(), 2.2 * DX, N1.data(),
-                      reinterpret_cast<double(*)[3]>(d1.data())),
-            MLS_OK);
-  ASSERT_EQ(mls_shape(2, p, cz.nodes(), 2.2 * DX, N2.data(),
-                      reinterpret_cast<double(*)[3]>(d2.data())),
-            MLS_OK);
+  ASSERT_EQ(
+      mls_shape(2, p, c.nodes(), 2.2 * DX, N1.data(), reinterpret_cast<double(*)[3]>(d1.data())),
+      MLS_OK);
+  ASSERT_EQ(
+      mls_shape(2, p, cz.nodes(), 2.2 * DX, N2.data(), reinterpret_cast<double(*)[3]>(d2.data())),
+      MLS_OK);
   for (int j = 0; j < n; ++j) {
     EXPECT_EQ(N1[j], N2[j]);
     EXPECT_EQ(d1[j][0], d2[j][0]);
@@ -271,8 +270,8 @@ int status_of(const Cloud &c, const double p[3], double *rcond, std::vector<doub
 {
   N.assign(c.x.size(), -7.0);
   std::vector<std::array<double, 3>> dN(c.x.size());
-  return mls_shape(c.dim, p, c.nodes(), c.R[0], N.data(),
-                   reinterpret_cast<double(*)[3]>(dN.data()), rcond);
+  return mls_shape(c.dim, p, c.nodes(), c.R[0], N.data(), reinterpret_cast<double(*)[3]>(dN.data()),
+                   rcond);
 }
 }    // namespace
 

@@ -1,0 +1,74 @@
+"""Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--np N] --out DIR"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import billet, taylor
+from .runner import loop_time, read_table, run_script
+
+SCENES = {"taylor-bar": (taylor, "in.taylor"), "billet": (billet, "in.billet")}
+
+
+def run(args):
+    scene, script = SCENES[args.scene]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    kw = {}
+    if args.arrangement:
+        kw["arrangement"] = args.arrangement
+    info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
+    res = run_script(out / script, out, np=args.np)
+    names, table = read_table(out / "table.txt")
+    lt = loop_time(res.log)
+    steps = lt[1] if lt else 0
+    loop_s = lt[0] if lt else res.wall_s
+    summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
+               "np": args.np, **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
+               "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
+               "error": res.error}
+    summary.update(scene.summarize(names, table))
+    if res.error:
+        summary["stable"] = False
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    report(summary, scene)
+    return 0
+
+
+def report(s, scene):
+    print(f"{s['scene']} [{s['variant']}, {s['resolution']}, np {s['np']}]: "
+          f"{s['particles']} particles, {s['steps']} steps, {s['wall_s']:.1f} s wall, "
+          f"{s['particle_steps_per_s']:.3g} particle-steps/s")
+    if s.get("error"):
+        print(f"  stopped: {s['error']}")
+    ref = getattr(scene, "REFERENCE", {})
+    for key, (val, lo, hi) in ref.items():
+        if key in s:
+            ok = "within" if lo <= s[key] <= hi else "OUTSIDE"
+            print(f"  {key:22s} {s[key]:8.3f}   reference {val} (target {lo}-{hi}: {ok})")
+    for key in ("stable", "max_stable_strain", "unstable_at", "unstable_reason"):
+        if key in s:
+            print(f"  {key:22s} {s[key]}")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m gsph")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run one scene and write DIR/summary.json")
+    r.add_argument("scene", choices=sorted(SCENES))
+    r.add_argument("--resolution", default="coarse")
+    r.add_argument("--variant", default="updated")
+    r.add_argument("--arrangement", choices=["structured", "unstructured"], default=None)
+    r.add_argument("--np", type=int, default=1)
+    r.add_argument("--out", required=True)
+    args = p.parse_args(argv)
+    if args.cmd == "run":
+        scene = SCENES[args.scene][0]
+        if args.variant not in scene.VARIANTS:
+            p.error(f"unknown variant {args.variant} for {args.scene}: {', '.join(scene.VARIANTS)}")
+        return run(args)
+    return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

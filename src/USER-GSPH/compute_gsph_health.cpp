@@ -1,0 +1,102 @@
+/* ----------------------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#include "compute_gsph_health.h"
+
+#include "atom.h"
+#include "domain.h"
+#include "error.h"
+#include "memory.h"
+#include "force.h"
+#include "neigh_list.h"
+#include "neigh_request.h"
+#include "neighbor.h"
+#include "pair.h"
+#include "update.h"
+
+#include <cmath>
+
+using namespace LAMMPS_NS;
+
+/* ----------------------------------------------------------------------
+   compute ID group gsph/health spacing
+------------------------------------------------------------------------- */
+
+ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
+    Compute(lmp, narg, arg), spacing(0.0), list(nullptr)
+{
+  if (narg != 4) error->all(FLERR, "Illegal compute gsph/health command: compute ID group gsph/health spacing");
+  spacing = utils::numeric(FLERR, arg[3], false, lmp);
+  if (spacing <= 0.0) error->all(FLERR, 3, "Compute gsph/health: spacing must be > 0");
+  vector_flag = 1;
+  size_vector = 4;
+  extvector = 0;
+  memory->create(vector, size_vector, "gsph/health:vector");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeGSPHHealth::init()
+{
+  if (!force->pair) error->all(FLERR, "Compute gsph/health needs a pair style (for the ghost cutoff)");
+  if (spacing > force->pair->cutforce)
+    error->all(FLERR, "Compute gsph/health: spacing {} exceeds the pair cutoff {}", spacing,
+               force->pair->cutforce);
+  auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
+  req->set_cutoff(spacing);
+}
+
+void ComputeGSPHHealth::init_list(int, NeighList *ptr)
+{
+  list = ptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeGSPHHealth::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int dim = domain->dimension;
+  double nnmin = spacing, jlo = 1.0e300, jhi = -1.0e300, nbad = 0.0;
+
+  neighbor->build_one(list);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & groupbit)) continue;
+      const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1];
+      const double dz = dim == 3 ? x[j][2] - x[i][2] : 0.0;
+      nnmin = MIN(nnmin, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+  }
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    bool ok = true;
+    for (int k = 0; k < 3; k++) ok = ok && std::isfinite(x[i][k]) && std::isfinite(v[i][k]);
+    if (!ok) nbad += 1.0;
+    if (atom->smd_data_9_flag) {
+      const double *F = atom->smd_data_9[i];
+      const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+          F[2] * (F[3] * F[7] - F[4] * F[6]);
+      if (!std::isfinite(J)) nbad += 1.0;
+      jlo = MIN(jlo, J);
+      jhi = MAX(jhi, J);
+    }
+  }
+  double loc[3] = {nnmin / spacing, jlo, -jhi}, all[3];
+  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_MIN, world);
+  double bad = 0.0;
+  MPI_Allreduce(&nbad, &bad, 1, MPI_DOUBLE, MPI_SUM, world);
+  vector[0] = all[0];
+  vector[1] = atom->smd_data_9_flag ? all[1] : 1.0;
+  vector[2] = atom->smd_data_9_flag ? -all[2] : 1.0;
+  vector[3] = bad;
+}

@@ -1,0 +1,37 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   GSPH: Galerkin SPH for large-deformation solids, a LAMMPS package.
+   Distributed under the GNU General Public License (as LAMMPS).
+------------------------------------------------------------------------- */
+
+#ifdef COMPUTE_CLASS
+// clang-format off
+ComputeStyle(gsph/health,ComputeGSPHHealth);
+// clang-format on
+#else
+
+#ifndef LMP_COMPUTE_GSPH_HEALTH_H
+#define LMP_COMPUTE_GSPH_HEALTH_H
+
+#include "compute.h"
+
+namespace LAMMPS_NS {
+
+// Indicators that a particle discretisation has turned unphysical, usable with any atom style
+// that stores F in smd_data_9 (gsph, smd): vector = (min nearest-neighbour distance / spacing,
+// min det F, max det F, number of atoms with non-finite position or velocity).
+class ComputeGSPHHealth : public Compute {
+ public:
+  ComputeGSPHHealth(class LAMMPS *, int, char **);
+  void init() override;
+  void init_list(int, class NeighList *) override;
+  void compute_vector() override;
+
+ private:
+  double spacing;
+  class NeighList *list;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,56 @@
+"""Shared fixtures: LAMMPS instances from the lammps module of our build, and the lmp binary."""
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def lmp_binary():
+    exe = os.environ.get("GSPH_LMP", str(ROOT / "build" / "lmp"))
+    if not Path(exe).exists():
+        pytest.skip(f"lmp binary not found at {exe}: run tools/setup.sh")
+    return exe
+
+
+def mpirun_env():
+    env = dict(os.environ)
+    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader",
+               OMPI_MCA_btl_vader_single_copy_mechanism="none")
+    return env
+
+
+def run_lmp(script_path, workdir, np=1, extra=(), timeout=600):
+    """Run the lmp binary on a script (np > 1 through mpirun); returns the completed process."""
+    exe = lmp_binary()
+    cmd = [exe, "-in", str(script_path), "-log", "log.lammps", "-nocite", *extra]
+    if np > 1:
+        mpirun = shutil.which("mpirun")
+        if mpirun is None:
+            pytest.skip("mpirun not available")
+        cmd = [mpirun, "-np", str(np), *cmd]
+    proc = subprocess.run(cmd, cwd=workdir, env=mpirun_env(), capture_output=True, text=True,
+                          timeout=timeout)
+    if proc.returncode != 0:
+        raise AssertionError(f"lmp failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n"
+                             f"{proc.stderr[-2000:]}")
+    return proc
+
+
+@pytest.fixture
+def lmp(tmp_path, monkeypatch):
+    """A fresh serial LAMMPS instance working in a temporary folder."""
+    lammps = pytest.importorskip("lammps")
+    monkeypatch.chdir(tmp_path)
+    inst = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    yield inst
+    inst.close()
+
+
+def new_lmp():
+    import lammps
+    return lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])

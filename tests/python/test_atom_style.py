@@ -1,0 +1,213 @@
+"""atom_style gsph: registration, data/restart/dump round trips, errors for bad input."""
+import numpy as np
+import pytest
+
+from conftest import new_lmp
+
+BLOCK = """
+units si
+dimension 3
+boundary f f f
+atom_style gsph
+atom_modify map array
+lattice sc 0.1
+region box block -1 7 -1 5 -1 5
+create_box 2 box
+region blk block 0 6 0 4 0 4
+create_atoms 1 region blk
+region half block 0 3 INF INF INF INF
+set region half type 2
+set type 2 mol 7
+set group all volume 0.001
+set group all diameter 0.4
+set group all mass 2.7
+velocity all set 1.0 -2.0 0.5
+"""
+
+SOLVER = """
+pair_style gsph
+pair_coeff * *
+fix ref all gsph/reference kernel updated every 5
+fix mat all gsph/material j2 E 70e9 nu 0.3 sigma0 1e8 H 1e8 rho 2700
+fix int all gsph/integrate
+timestep 1e-7
+"""
+
+FIELDS = ["rmass", "vfrac", "radius", "molecule", "type", "x", "v", "x0", "smd_data_9",
+          "smd_stress", "eff_plastic_strain", "eff_plastic_strain_rate", "temperature",
+          "damage", "rho"]
+
+
+COLS = {"smd_data_9": 9, "smd_stress": 6}
+
+
+def state(inst, names=FIELDS):
+    """Per-atom arrays of the named fields, sorted by atom ID."""
+    n = inst.get_natoms()
+    ids = np.array(inst.numpy.extract_atom("id")[:n])
+    order = np.argsort(ids)
+    out = {"id": ids[order]}
+    for name in names:
+        if name in COLS:
+            # LAMMPS's size query does not know these widths: read the contiguous block
+            ptr = inst.extract_atom(name)
+            assert ptr, f"extract_atom({name!r}) returned NULL"
+            arr = np.ctypeslib.as_array(ptr[0], shape=(n, COLS[name]))
+        else:
+            arr = inst.numpy.extract_atom(name)
+            assert arr is not None, f"extract_atom({name!r}) returned None"
+        out[name] = np.array(arr[:n])[order]
+    return out
+
+
+def assert_same(a, b, names, rtol=0.0, atol=0.0):
+    for name in names:
+        np.testing.assert_allclose(a[name], b[name], rtol=rtol, atol=atol, err_msg=name)
+
+
+def test_registered(lmp):
+    assert lmp.has_style("atom", "gsph")
+    assert lmp.has_style("pair", "gsph")
+    for fix in ("gsph/reference", "gsph/material", "gsph/integrate", "gsph/wall"):
+        assert lmp.has_style("fix", fix), fix
+    assert "USER-GSPH" in lmp.installed_packages
+    # the peers are in the same binary
+    assert lmp.has_style("pair", "smd/tlsph") and lmp.has_style("pair", "smd/ulsph")
+    assert lmp.has_style("pair", "sph/taitwater")
+
+
+def test_data_file_round_trip(lmp, tmp_path):
+    lmp.commands_string(BLOCK)
+    before = state(lmp, ["rmass", "vfrac", "radius", "molecule", "type", "x", "v"])
+    lmp.command(f"write_data {tmp_path}/blk.data")
+    text = (tmp_path / "blk.data").read_text()
+    assert "Atoms # gsph" in text
+    other = new_lmp()
+    try:
+        other.commands_string(f"""
+        units si
+        atom_style gsph
+        atom_modify map array
+        read_data {tmp_path}/blk.data
+        """)
+        after = state(other, ["rmass", "vfrac", "radius", "molecule", "type", "x", "v", "x0",
+                              "smd_data_9", "rho"])
+        assert_same(before, after, ["rmass", "vfrac", "radius", "molecule", "type", "x", "v"])
+        # a data file starts an undeformed body: x0 = x, F = I, rho = m / V
+        np.testing.assert_array_equal(after["x0"], after["x"])
+        np.testing.assert_array_equal(after["smd_data_9"],
+                                      np.tile(np.eye(3).ravel(), (len(after["id"]), 1)))
+        np.testing.assert_allclose(after["rho"], 2700.0, rtol=1e-12)
+    finally:
+        other.close()
+
+
+def test_restart_round_trip_after_deformation(lmp, tmp_path):
+    lmp.commands_string(BLOCK + SOLVER)
+    lmp.command("velocity all ramp vx 0 20.0 x 0 0.6 sum no units box")
+    lmp.command("run 12")
+    before = state(lmp)
+    # something happened, so the comparison is not trivially of zeros
+    assert np.abs(before["smd_stress"]).max() > 0.0
+    assert np.abs(before["x"] - before["x0"]).max() > 0.0
+    lmp.command(f"write_restart {tmp_path}/blk.restart")
+    other = new_lmp()
+    try:
+        other.command(f"read_restart {tmp_path}/blk.restart")
+        assert other.extract_global("atom_style") == "gsph"
+        after = state(other)
+        assert_same(before, after, FIELDS)
+    finally:
+        other.close()
+
+
+def test_dump_custom_names_every_field(lmp, tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    lmp.commands_string(BLOCK + SOLVER)
+    lmp.command("velocity all ramp vx 0 20.0 x 0 0.6 sum no units box")
+    lmp.command("run 3")
+    names = ["x0", "y0", "z0", "vref", "vol", "support", "rho", "Fxx", "Fxy", "Fxz", "Fyx",
+             "Fyy", "Fyz", "Fzx", "Fzy", "Fzz", "J", "sxx", "syy", "szz", "sxy", "sxz", "syz",
+             "seq", "pressure", "epsp", "epsp_rate", "temp", "damage", "body"]
+    lmp.command("compute p all property/atom " + " ".join(names))
+    cols = " ".join(f"c_p[{k + 1}]" for k in range(len(names)))
+    lmp.command(f"dump d all custom 1 {tmp_path}/blk.dump id type x y z mass {cols}")
+    lmp.command("dump_modify d sort id format float %.17g")
+    lmp.command("run 0")
+    lmp.command("undump d")
+    st = state(lmp)
+    u = mda.Universe(str(tmp_path / "blk.dump"), format="LAMMPSDUMP", additional_columns=True,
+                     lammps_coordinate_convention="unscaled")
+    ts = u.trajectory[-1]
+    # MDAnalysis keeps float32 and puts the box origin at 0
+    np.testing.assert_allclose(ts.positions - ts.positions[0], st["x"] - st["x"][0], atol=1e-6)
+    F = st["smd_data_9"]
+    expect = {"x0": st["x0"][:, 0], "z0": st["x0"][:, 2], "vref": st["vfrac"],
+              "support": st["radius"], "rho": st["rho"], "Fxx": F[:, 0], "Fyz": F[:, 5],
+              "J": np.linalg.det(F.reshape(-1, 3, 3)), "sxx": st["smd_stress"][:, 0],
+              "syz": st["smd_stress"][:, 5], "epsp": st["eff_plastic_strain"],
+              "body": st["molecule"], "vol": st["rmass"] / st["rho"]}
+    for k, name in enumerate(names):
+        col = np.asarray(ts.data[f"c_p[{k + 1}]"], dtype=float)
+        if name in expect:
+            np.testing.assert_allclose(col, expect[name], rtol=1e-12, atol=1e-300, err_msg=name)
+    s = st["smd_stress"]
+    p = -(s[:, 0] + s[:, 1] + s[:, 2]) / 3
+    np.testing.assert_allclose(np.asarray(ts.data[f"c_p[{names.index('pressure') + 1}]"], float),
+                               p, rtol=1e-12, atol=1e-6)
+
+
+def _error_of(inst, script):
+    with pytest.raises(Exception) as err:
+        inst.commands_string(script)
+    return str(err.value)
+
+
+def test_error_unknown_keyword(lmp):
+    msg = _error_of(lmp, BLOCK + """
+    pair_style gsph
+    pair_coeff * *
+    fix ref all gsph/reference kernel updated evry 100
+    """)
+    assert "Unknown fix gsph/reference keyword: evry" in msg
+
+
+def test_error_unknown_kernel(lmp):
+    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference kernel lagrangian\n")
+    assert "unknown kernel lagrangian" in msg
+
+
+def test_error_missing_volume(lmp):
+    script = BLOCK.replace("set group all volume 0.001", "set atom 5 volume 0.001") + SOLVER
+    script = script.replace("set group all volume 0.001", "")
+    msg = _error_of(lmp, script + "run 1\n")
+    assert "volume" in msg and "atom" in msg.lower()
+
+
+def test_error_negative_mass_in_data_file(lmp, tmp_path):
+    lmp.commands_string(BLOCK)
+    lmp.command(f"write_data {tmp_path}/blk.data")
+    lines = (tmp_path / "blk.data").read_text().splitlines()
+    start = lines.index("Atoms # gsph") + 2
+    fields = lines[start].split()
+    fields[4] = "-2.7"    # id type body volume mass ...
+    bad_id = fields[0]
+    lines[start] = " ".join(fields)
+    (tmp_path / "bad.data").write_text("\n".join(lines) + "\n")
+    other = new_lmp()
+    try:
+        msg = _error_of(other, f"""
+        units si
+        atom_style gsph
+        read_data {tmp_path}/bad.data
+        """)
+        assert "Invalid mass -2.7" in msg and f"atom {bad_id}" in msg
+    finally:
+        other.close()
+
+
+def test_error_particle_without_material(lmp):
+    script = BLOCK + SOLVER.replace("fix mat all", "fix mat half_g") 
+    script = script.replace("fix mat half_g", "group half_g type 1\nfix mat half_g")
+    msg = _error_of(lmp, script + "run 1\n")
+    assert "no fix gsph/material" in msg

@@ -1,0 +1,112 @@
+"""Serial and 2-rank runs give the same particle state, also after atoms migrate between ranks;
+a restart mid-run continues like the uninterrupted run."""
+import numpy as np
+import pytest
+
+from conftest import run_lmp
+
+SCENE = """
+units si
+dimension 3
+boundary f f f
+atom_style gsph
+atom_modify map array
+processors {procs}
+lattice sc 0.1
+region box block -1 40 -1 7 -1 7
+create_box 1 box
+region blk block 0 12 0 6 0 6
+create_atoms 1 region blk
+set group all volume 0.001
+set group all diameter 0.4
+pair_style gsph
+pair_coeff * *
+fix ref all gsph/reference kernel updated every 20
+fix mat all gsph/material {material}
+fix int all gsph/integrate
+timestep 2e-7
+# translate across the rank boundary while stretching and shearing
+velocity all set 5000.0 0 0 units box
+velocity all ramp vx 0 100.0 x 0 1.2 sum yes units box
+velocity all ramp vy -50.0 50.0 z 0 0.6 sum yes units box
+compute p all property/atom Fxx Fyy Fzz sxx syy sxy epsp
+"""
+MATERIAL = "j2 E 70e9 nu 0.3 sigma0 2e8 H 5e8 rho 2700"
+COLS = "id x y z vx vy vz c_p[*]"
+
+
+def read_dump(path):
+    lines = path.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+    data = np.array([[float(v) for v in line.split()] for line in lines[start:]])
+    return data[np.argsort(data[:, 0])]
+
+
+def scene(procs):
+    return SCENE.format(procs=procs, material=MATERIAL)
+
+
+@pytest.mark.parametrize("np_", [2])
+def test_two_ranks_match_serial_after_migration(tmp_path, np_):
+    for tag, procs, nranks in (("serial", "1 1 1", 1), ("mpi", f"{np_} 1 1", np_)):
+        work = tmp_path / tag
+        work.mkdir()
+        (work / "in.run").write_text(scene(procs) + f"""
+run 1000
+write_dump all custom final.dump {COLS} modify sort id format float %.17g
+""")
+        proc = run_lmp(work / "in.run", work, np=nranks)
+        if nranks > 1:
+            assert f"{np_} by 1 by 1 MPI processor grid" in proc.stdout
+    a = read_dump(tmp_path / "serial" / "final.dump")
+    b = read_dump(tmp_path / "mpi" / "final.dump")
+    assert a.shape == b.shape == (637, 14)
+    # the block moved across the rank boundary at x ~ 1.95 and deformed plastically
+    assert a[:, 1].min() > 0.9 and a[:, 1].max() > 2.0
+    assert a[:, -1].max() > 0.0
+    scale = np.abs(a[:, 1:4]).max()
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-9 * scale
+    for k in range(4, a.shape[1]):
+        s = max(np.abs(a[:, k]).max(), 1e-30)
+        assert np.abs(a[:, k] - b[:, k]).max() <= 1e-8 * s, f"column {k}"
+
+
+def test_restart_continues_exactly(tmp_path):
+    full = tmp_path / "full"
+    split = tmp_path / "split"
+    full.mkdir()
+    split.mkdir()
+    (full / "in.run").write_text(scene("1 1 1") + f"""
+run 300
+write_dump all custom final.dump {COLS} modify sort id format float %.17g
+""")
+    run_lmp(full / "in.run", full)
+    (split / "in.first").write_text(scene("1 1 1") + """
+run 130
+write_restart mid.restart
+""")
+    run_lmp(split / "in.first", split)
+    (split / "in.second").write_text(f"""
+read_restart mid.restart
+pair_style gsph
+pair_coeff * *
+fix ref all gsph/reference kernel updated every 20
+fix mat all gsph/material {MATERIAL}
+fix int all gsph/integrate
+compute p all property/atom Fxx Fyy Fzz sxx syy sxy epsp
+run 170
+write_dump all custom final.dump {COLS} modify sort id format float %.17g
+""")
+    run_lmp(split / "in.second", split)
+    a = read_dump(full / "final.dump")
+    b = read_dump(split / "final.dump")
+    assert a.shape == b.shape
+    assert a[:, -1].max() > 0.0    # plastic flow happened, so history had to be restored
+    # bitwise equality is not expected: LAMMPS reorders atoms on restart, which changes the
+    # order of the force sums; the trajectories must agree to round-off
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    scale = np.abs(a[:, 1:4]).max()
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-12 * scale
+    for k in range(4, a.shape[1]):
+        s = max(np.abs(a[:, k]).max(), 1e-30)
+        assert np.abs(a[:, k] - b[:, k]).max() <= 1e-10 * s, f"column {k}"

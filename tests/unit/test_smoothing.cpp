@@ -1,0 +1,635 @@
+// Unit tests of the Voronoi smoothing cells and the SCNI / nodal gradients: tiling and exact
+// cells on lattices, shared faces on irregular clouds, linear consistency, the integration
+// constraint, affine patch tests and uniform-stress equilibrium, in 2D and 3D.
+
+#include "gsph_smoothing.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+using namespace GSPH;
+
+namespace {
+
+using Vec3 = std::array<double, 3>;
+
+static constexpr double DX = 0.1;
+static constexpr double ORIGIN[3] = {0.3, -0.2, 0.5};
+
+struct Cloud {
+  int dim = 3, n1 = 0;    // n1 = nodes per direction
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 3>> ijk;    // lattice indices
+  std::vector<double> vol, R;
+  MLSNodes nodes() const
+  {
+    return MLSNodes{(int) x.size(), reinterpret_cast<const double(*)[3]>(x.data()), vol.data(),
+                    R.data()};
+  }
+  const double (*xp() const)[3] { return reinterpret_cast<const double(*)[3]>(x.data()); }
+  int size() const { return (int) x.size(); }
+  // index distance from the block surface (0 = surface layer)
+  int depth(int i) const
+  {
+    int d = n1;
+    for (int a = 0; a < dim; ++a) d = std::min(d, std::min(ijk[i][a], n1 - 1 - ijk[i][a]));
+    return d;
+  }
+};
+
+Cloud make_block(int dim, int n, double R, double perturb = 0.0, unsigned seed = 1234)
+{
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Cloud c;
+  c.dim = dim;
+  c.n1 = n;
+  const int nz = dim == 3 ? n : 1;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        Vec3 p = {ORIGIN[0] + i * DX, ORIGIN[1] + j * DX,
+                  dim == 3 ? ORIGIN[2] + k * DX : ORIGIN[2]};
+        for (int d = 0; d < dim; ++d) p[d] += perturb * DX * u(gen);
+        c.x.push_back(p);
+        c.ijk.push_back({i, j, k});
+        c.vol.push_back(std::pow(DX, dim));
+        c.R.push_back(R);
+      }
+  return c;
+}
+
+int lattice_index(const Cloud &c, int i, int j, int k)
+{
+  return i + c.n1 * (j + (c.dim == 3 ? c.n1 * k : 0));
+}
+
+// bound = box half-width of interior cells; surface cells (depth 0) get bound_surface
+// (default: the same), e.g. DX / 2 so that their box faces stay within reach of the MLS
+std::vector<VoronoiCell> all_cells(const Cloud &c, double bound, double bound_surface = 0.0)
+{
+  SmoothingWork work;
+  std::vector<VoronoiCell> cells(c.size());
+  for (int i = 0; i < c.size(); ++i) {
+    const double b = c.depth(i) == 0 && bound_surface > 0.0 ? bound_surface : bound;
+    EXPECT_EQ(voronoi_cell(c.dim, c.x[i].data(), c.size(), c.xp(), b, cells[i], work), VORO_OK)
+        << "cell " << i;
+  }
+  return cells;
+}
+
+using BMatrix = std::vector<std::vector<Vec3>>;    // B[I][J]
+
+BMatrix all_scni(const Cloud &c, const std::vector<VoronoiCell> &cells)
+{
+  SmoothingWork work;
+  BMatrix B(c.size(), std::vector<Vec3>(c.size()));
+  for (int i = 0; i < c.size(); ++i)
+    EXPECT_EQ(scni_gradients(c.dim, cells[i], c.nodes(), c.R[i],
+                             reinterpret_cast<double(*)[3]>(B[i].data()), work),
+              MLS_OK)
+        << "particle " << i;
+  return B;
+}
+
+BMatrix all_nodal(const Cloud &c)
+{
+  SmoothingWork work;
+  BMatrix B(c.size(), std::vector<Vec3>(c.size()));
+  for (int i = 0; i < c.size(); ++i)
+    EXPECT_EQ(nodal_gradients(c.dim, c.x[i].data(), c.nodes(), c.R[i],
+                              reinterpret_cast<double(*)[3]>(B[i].data()), work),
+              MLS_OK)
+        << "particle " << i;
+  return B;
+}
+
+// sum_J B_IJ = 0 and sum_J X_J (x) B_IJ = I for every particle
+void expect_linear_consistency(const Cloud &c, const BMatrix &B)
+{
+  static constexpr double tol = 1e-12;
+  for (int i = 0; i < c.size(); ++i) {
+    double s0[3] = {0, 0, 0}, s1[3][3] = {{0}};
+    for (int j = 0; j < c.size(); ++j)
+      for (int a = 0; a < 3; ++a) {
+        s0[a] += B[i][j][a];
+        for (int b = 0; b < 3; ++b) s1[a][b] += c.x[j][a] * B[i][j][b];
+      }
+    for (int a = 0; a < c.dim; ++a) {
+      EXPECT_NEAR(s0[a], 0.0, tol / DX) << "particle " << i << " a=" << a;
+      for (int b = 0; b < c.dim; ++b)
+        EXPECT_NEAR(s1[a][b], a == b ? 1.0 : 0.0, tol) << "particle " << i << " " << a << b;
+    }
+    if (c.dim == 2)
+      for (int j = 0; j < c.size(); ++j) EXPECT_EQ(B[i][j][2], 0.0);
+  }
+}
+
+// x = A X + b gives F_I = sum_J (x_J - x_I) (x) B_IJ = A for every particle
+void expect_affine_patch(const Cloud &c, const BMatrix &B)
+{
+  const double A[3][3] = {{1.3, -0.4, 0.25}, {0.2, 0.7, -0.15}, {-0.35, 0.45, 1.1}};
+  const double b[3] = {0.8, -1.7, 2.4};
+  std::vector<Vec3> y(c.size());
+  for (int j = 0; j < c.size(); ++j)
+    for (int a = 0; a < 3; ++a) {
+      y[j][a] = b[a];
+      for (int k = 0; k < c.dim; ++k) y[j][a] += A[a][k] * c.x[j][k];
+    }
+  for (int i = 0; i < c.size(); ++i) {
+    double F[3][3] = {{0}};
+    for (int j = 0; j < c.size(); ++j)
+      for (int a = 0; a < c.dim; ++a)
+        for (int k = 0; k < c.dim; ++k) F[a][k] += (y[j][a] - y[i][a]) * B[i][j][k];
+    for (int a = 0; a < c.dim; ++a)
+      for (int k = 0; k < c.dim; ++k)
+        EXPECT_NEAR(F[a][k], A[a][k], 1e-12) << "particle " << i << " F" << a << k;
+  }
+}
+
+// N_J at a point for all J
+std::vector<double> shape_at(const Cloud &c, const double p[3])
+{
+  std::vector<double> N(c.size());
+  EXPECT_EQ(mls_shape(c.dim, p, c.nodes(), c.R[0], N.data(), nullptr), MLS_OK);
+  return N;
+}
+
+bool faces_match(const CellFace &f, const CellFace &g, double tolc, double tola)
+{
+  for (int a = 0; a < 3; ++a)
+    if (std::fabs(f.c[a] - g.c[a]) > tolc || std::fabs(f.na[a] + g.na[a]) > tola) return false;
+  return true;
+}
+
+}    // namespace
+
+/* ---------------------------------------------------------------------- Voronoi cells */
+
+TEST(Voronoi, LatticeVolumesTileTheBlock)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    const Cloud c = make_block(dim, n, 2.0 * DX);
+    const auto cells = all_cells(c, 0.5 * DX);
+    double sum = 0.0;
+    for (int i = 0; i < c.size(); ++i) {
+      sum += cells[i].volume;
+      EXPECT_NEAR(cells[i].volume / std::pow(DX, dim), 1.0, 1e-12) << "dim " << dim << " " << i;
+      EXPECT_NEAR(cells[i].rmax, 0.5 * std::sqrt((double) dim) * DX, 1e-15);
+      // closed surface: sum_f na_f = 0, sum_f (c_f - x0) (x) na_f = V I
+      double s0[3] = {0, 0, 0}, s1[3][3] = {{0}};
+      for (const auto &f : cells[i].faces)
+        for (int a = 0; a < 3; ++a) {
+          s0[a] += f.na[a];
+          for (int b = 0; b < 3; ++b) s1[a][b] += (f.c[a] - c.x[i][a]) * f.na[b];
+        }
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(s0[a], 0.0, 1e-15 * DX * DX);
+        for (int b = 0; b < dim; ++b)
+          EXPECT_NEAR(s1[a][b] / cells[i].volume, a == b && a < dim ? 1.0 : 0.0, 1e-13);
+      }
+    }
+    EXPECT_NEAR(sum / std::pow(n * DX, dim), 1.0, 1e-12) << "dim " << dim;
+  }
+}
+
+TEST(Voronoi, InteriorLatticeCellIsExactCube)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, 6, 2.0 * DX);
+    const int i = lattice_index(c, 2, 3, 2);
+    VoronoiCell cell;
+    ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, cell), VORO_OK);
+    EXPECT_NEAR(cell.volume, std::pow(DX, dim), 1e-12 * std::pow(DX, dim));
+    ASSERT_EQ((int) cell.faces.size(), 2 * dim);
+    int seen[3][2] = {{0}};
+    for (const auto &f : cell.faces) {
+      // one normal component = +-DX^(dim-1), the others exactly zero up to round-off
+      int axis = -1;
+      for (int a = 0; a < dim; ++a)
+        if (std::fabs(f.na[a]) > 0.5 * std::pow(DX, dim - 1)) axis = a;
+      ASSERT_GE(axis, 0);
+      const int side = f.na[axis] > 0 ? 1 : 0;
+      ++seen[axis][side];
+      EXPECT_NEAR(std::fabs(f.na[axis]), std::pow(DX, dim - 1), 1e-15);
+      for (int a = 0; a < 3; ++a) {
+        if (a != axis) EXPECT_NEAR(f.na[a], 0.0, 1e-17);
+        const double off = a == axis ? (side ? 0.5 : -0.5) * DX : 0.0;
+        EXPECT_NEAR(f.c[a], c.x[i][a] + off, 1e-15);
+      }
+      // the face is owned by the neighbour across it, not by the box
+      auto ijk = c.ijk[i];
+      ijk[axis] += side ? 1 : -1;
+      EXPECT_EQ(f.nb, lattice_index(c, ijk[0], ijk[1], ijk[2]));
+    }
+    for (int a = 0; a < dim; ++a) EXPECT_TRUE(seen[a][0] == 1 && seen[a][1] == 1);
+  }
+}
+
+TEST(Voronoi, CornerLatticeCellHasBoxFacesOutside)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, 6, 2.0 * DX);
+    const int i = lattice_index(c, 0, 5, 0);    // x-min, y-max, z-min corner
+    VoronoiCell cell;
+    ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, cell), VORO_OK);
+    ASSERT_EQ((int) cell.faces.size(), 2 * dim);
+    int nbox = 0;
+    for (const auto &f : cell.faces) {
+      const double out[3] = {-1.0, 1.0, -1.0};    // outward directions of the block at i
+      const bool outward = f.na[0] * out[0] + f.na[1] * out[1] + f.na[2] * out[2] > 0.0;
+      EXPECT_EQ(f.nb == -1, outward);
+      nbox += f.nb == -1;
+    }
+    EXPECT_EQ(nbox, dim);
+  }
+}
+
+TEST(Voronoi, TwoDimensionalPrism)
+{
+  Cloud c = make_block(2, 10, 2.2 * DX, 0.25, 21);
+  // the z coordinates of the nodes must not matter in 2D
+  Cloud cz = c;
+  std::mt19937 gen(4);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (auto &x : cz.x) x[2] = u(gen);
+  for (int i : {lattice_index(c, 4, 5, 0), lattice_index(c, 0, 3, 0)}) {
+    VoronoiCell a, b;
+    ASSERT_EQ(voronoi_cell(2, c.x[i].data(), c.size(), c.xp(), DX, a), VORO_OK);
+    ASSERT_EQ(voronoi_cell(2, cz.x[i].data(), cz.size(), cz.xp(), DX, b), VORO_OK);
+    ASSERT_EQ(a.faces.size(), b.faces.size());
+    EXPECT_NEAR(a.volume, b.volume, 1e-15);
+    double area2 = 0.0;    // shoelace check of the area from the edges: A = 1/2 sum c . na
+    for (size_t f = 0; f < a.faces.size(); ++f) {
+      EXPECT_EQ(a.faces[f].na[2], 0.0);
+      EXPECT_EQ(a.faces[f].c[2], c.x[i][2]);
+      EXPECT_EQ(b.faces[f].c[2], cz.x[i][2]);
+      EXPECT_EQ(a.faces[f].nb, b.faces[f].nb);
+      for (int k = 0; k < 2; ++k) {
+        EXPECT_NEAR(a.faces[f].c[k], b.faces[f].c[k], 1e-15);
+        EXPECT_NEAR(a.faces[f].na[k], b.faces[f].na[k], 1e-15);
+        area2 += (a.faces[f].c[k] - c.x[i][k]) * a.faces[f].na[k];
+      }
+    }
+    EXPECT_NEAR(0.5 * area2, a.volume, 1e-15);
+    EXPECT_GT(a.volume, 0.3 * DX * DX);
+    EXPECT_LT(a.volume, 4.0 * DX * DX);
+  }
+}
+
+TEST(Voronoi, SharedFacesOfIrregularCloudMatch)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    const Cloud c = make_block(dim, n, 2.2 * DX, 0.25, 31 + dim);
+    // bound = DX: large enough for interior cells to be exact Voronoi cells
+    const auto cells = all_cells(c, DX, 0.5 * DX);
+    int nmatched = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      if (c.depth(i) < 1) continue;
+      for (const auto &f : cells[i].faces) {
+        ASSERT_GE(f.nb, 0) << "interior cell " << i << " clipped by its box";
+        if (c.depth(f.nb) < 1) continue;
+        int found = 0;
+        for (const auto &g : cells[f.nb].faces)
+          if (g.nb == i) {
+            ++found;
+            EXPECT_TRUE(faces_match(f, g, 1e-15, 1e-16))
+                << "faces " << i << "/" << f.nb << " c " << f.c[0] - g.c[0] << " "
+                << f.c[1] - g.c[1] << " " << f.c[2] - g.c[2] << " na " << f.na[0] + g.na[0];
+          }
+        EXPECT_EQ(found, 1) << "face " << i << "->" << f.nb;
+        ++nmatched;
+      }
+    }
+    EXPECT_GT(nmatched, dim == 3 ? 600 : 200);
+  }
+}
+
+TEST(Voronoi, AdaptiveBoundsFindTheSurface)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    const Cloud c = make_block(dim, n, 2.2 * DX, 0.25, 35 + dim);
+    const auto ref = all_cells(c, DX, 0.5 * DX);    // uses the known lattice depth
+    SmoothingWork work;
+    for (int i = 0; i < c.size(); ++i) {
+      VoronoiCell cell;
+      bool surface = false;
+      ASSERT_EQ(voronoi_cell_adaptive(dim, c.x[i].data(), c.size(), c.xp(), DX, 0.5 * DX, cell,
+                                      work, &surface),
+                VORO_OK);
+      EXPECT_EQ(surface, c.depth(i) == 0) << "particle " << i;
+      EXPECT_EQ(cell.volume, ref[i].volume);
+      ASSERT_EQ(cell.faces.size(), ref[i].faces.size());
+    }
+  }
+}
+
+TEST(Voronoi, UnitIndependent)
+{
+  // the same cloud in a unit 1e-4 smaller gives the same cells, scaled (voro++'s absolute
+  // tolerance must not leak through)
+  static constexpr double s = 1e-4;
+  const Cloud c = make_block(3, 6, 2.2 * DX, 0.25, 41);
+  Cloud cs = c;
+  for (auto &x : cs.x)
+    for (double &v : x) v *= s;
+  for (int i : {0, lattice_index(c, 2, 3, 1), lattice_index(c, 5, 5, 4)}) {
+    VoronoiCell a, b;
+    ASSERT_EQ(voronoi_cell(3, c.x[i].data(), c.size(), c.xp(), DX, a), VORO_OK);
+    ASSERT_EQ(voronoi_cell(3, cs.x[i].data(), cs.size(), cs.xp(), s * DX, b), VORO_OK);
+    EXPECT_NEAR(b.volume / (s * s * s * a.volume), 1.0, 1e-12);
+    EXPECT_NEAR(b.rmax / (s * a.rmax), 1.0, 1e-12);
+    ASSERT_EQ(a.faces.size(), b.faces.size());
+    for (size_t f = 0; f < a.faces.size(); ++f) EXPECT_EQ(a.faces[f].nb, b.faces[f].nb);
+  }
+}
+
+TEST(Voronoi, SelfAndCoincidentNodes)
+{
+  const Cloud c = make_block(3, 4, 2.0 * DX);
+  const int i = lattice_index(c, 1, 2, 1);
+  std::vector<Vec3> others;
+  for (int j = 0; j < c.size(); ++j)
+    if (j != i) others.push_back(c.x[j]);
+  VoronoiCell a, b;
+  ASSERT_EQ(voronoi_cell(3, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, a), VORO_OK);
+  ASSERT_EQ(voronoi_cell(3, c.x[i].data(), (int) others.size(),
+                         reinterpret_cast<const double(*)[3]>(others.data()), 0.5 * DX, b),
+            VORO_OK);
+  EXPECT_EQ(a.volume, b.volume);
+  EXPECT_EQ(a.faces.size(), b.faces.size());
+
+  // xi twice among the candidates: two coincident particles
+  std::vector<Vec3> dup = c.x;
+  dup.push_back(c.x[i]);
+  EXPECT_EQ(voronoi_cell(3, c.x[i].data(), (int) dup.size(),
+                         reinterpret_cast<const double(*)[3]>(dup.data()), 0.5 * DX, a),
+            VORO_COINCIDENT);
+  // a distinct node almost on top of xi
+  dup.back()[1] += 1e-12 * DX;
+  EXPECT_EQ(voronoi_cell(3, c.x[i].data(), (int) dup.size(),
+                         reinterpret_cast<const double(*)[3]>(dup.data()), 0.5 * DX, a),
+            VORO_COINCIDENT);
+  EXPECT_EQ(voronoi_cell(3, c.x[i].data(), c.size(), c.xp(), 0.0, a), VORO_BAD_INPUT);
+  EXPECT_EQ(voronoi_cell(4, c.x[i].data(), c.size(), c.xp(), DX, a), VORO_BAD_INPUT);
+  // an isolated particle gets its box
+  ASSERT_EQ(voronoi_cell(3, c.x[i].data(), 1, c.xp() + i, 0.5 * DX, a), VORO_OK);
+  EXPECT_NEAR(a.volume, DX * DX * DX, 1e-15);
+  for (const auto &f : a.faces) EXPECT_EQ(f.nb, -1);
+}
+
+/* ---------------------------------------------------------------------- SCNI */
+
+TEST(SCNI, LinearConsistencyLattice)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, dim == 3 ? 6 : 10, 2.0 * DX);
+    expect_linear_consistency(c, all_scni(c, all_cells(c, 0.5 * DX)));
+  }
+}
+
+TEST(SCNI, LinearConsistencyPerturbed)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, dim == 3 ? 6 : 10, 2.2 * DX, 0.25, 51 + dim);
+    // surface cells are clipped by their boxes; consistency holds for any closed cell
+    expect_linear_consistency(c, all_scni(c, all_cells(c, DX, 0.5 * DX)));
+    expect_linear_consistency(c, all_scni(c, all_cells(c, 0.5 * DX)));
+  }
+}
+
+TEST(SCNI, AffinePatch)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    const Cloud lat = make_block(dim, n, 2.0 * DX);
+    expect_affine_patch(lat, all_scni(lat, all_cells(lat, 0.5 * DX)));
+    const Cloud irr = make_block(dim, n, 2.2 * DX, 0.25, 61 + dim);
+    expect_affine_patch(irr, all_scni(irr, all_cells(irr, DX, 0.5 * DX)));
+  }
+}
+
+// sum_I V_I B_IJ equals the integral of N_J over the box faces (the body's boundary on a
+// lattice); zero for nodes whose support does not reach the boundary.
+TEST(SCNI, IntegrationConstraintLattice)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, dim == 3 ? 6 : 10, 2.0 * DX);
+    const auto cells = all_cells(c, 0.5 * DX);
+    const BMatrix B = all_scni(c, cells);
+    std::vector<Vec3> lhs(c.size(), Vec3{0, 0, 0}), rhs(c.size(), Vec3{0, 0, 0});
+    for (int i = 0; i < c.size(); ++i) {
+      for (int j = 0; j < c.size(); ++j)
+        for (int a = 0; a < 3; ++a) lhs[j][a] += cells[i].volume * B[i][j][a];
+      for (const auto &f : cells[i].faces) {
+        if (f.nb != -1) continue;
+        const auto N = shape_at(c, f.c);
+        for (int j = 0; j < c.size(); ++j)
+          for (int a = 0; a < 3; ++a) rhs[j][a] += N[j] * f.na[a];
+      }
+    }
+    const double tol = 1e-12 * std::pow(DX, dim - 1);
+    int ninterior = 0;
+    for (int j = 0; j < c.size(); ++j) {
+      // support of J (R = 2 DX) misses the box faces at DX/2 outside the surface nodes
+      const bool interior = c.depth(j) >= 2;
+      ninterior += interior;
+      for (int a = 0; a < dim; ++a) {
+        EXPECT_NEAR(lhs[j][a], rhs[j][a], tol) << "node " << j << " a=" << a;
+        if (interior) {
+          EXPECT_EQ(rhs[j][a], 0.0);
+          EXPECT_NEAR(lhs[j][a], 0.0, tol) << "interior node " << j;
+        } else {
+          EXPECT_GT(std::fabs(rhs[0][0]), 1e3 * tol);    // the check is not vacuous
+        }
+      }
+    }
+    EXPECT_EQ(ninterior, dim == 3 ? 8 : 36);
+  }
+}
+
+TEST(SCNI, IntegrationConstraintPerturbedDeepNodes)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 8 : 12;
+    const Cloud c = make_block(dim, n, 2.2 * DX, 0.25, 71 + dim);
+    const auto cells = all_cells(c, DX, 0.5 * DX);
+    const BMatrix B = all_scni(c, cells);
+    const double tol = 1e-12 * std::pow(DX, dim - 1);
+    int ndeep = 0;
+    for (int j = 0; j < c.size(); ++j) {
+      // deep: every face centroid in the support of J belongs to an interior-interior face
+      // pair (exact Voronoi facets, shared, see SharedFacesOfIrregularCloudMatch)
+      bool deep = true;
+      for (int i = 0; i < c.size() && deep; ++i)
+        for (const auto &f : cells[i].faces) {
+          double r2 = 0.0;
+          for (int a = 0; a < dim; ++a) r2 += std::pow(f.c[a] - c.x[j][a], 2);
+          if (r2 < c.R[j] * c.R[j] && (c.depth(i) < 1 || f.nb < 0 || c.depth(f.nb) < 1)) {
+            deep = false;
+            break;
+          }
+        }
+      if (!deep) continue;
+      ++ndeep;
+      double lhs[3] = {0, 0, 0};
+      for (int i = 0; i < c.size(); ++i)
+        for (int a = 0; a < 3; ++a) lhs[a] += cells[i].volume * B[i][j][a];
+      for (int a = 0; a < dim; ++a) EXPECT_NEAR(lhs[a], 0.0, tol) << "node " << j << " a=" << a;
+    }
+    EXPECT_GE(ndeep, dim == 3 ? 4 : 16);
+  }
+}
+
+// f_J = sum_I V_I sigma . B_IJ: zero on interior nodes of a lattice, zero in total always
+TEST(SCNI, UniformStressEquilibrium)
+{
+  const double sig[3][3] = {{2.0, 0.7, -0.4}, {0.7, -1.3, 0.9}, {-0.4, 0.9, 0.6}};
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    for (double perturb : {0.0, 0.25}) {
+      const Cloud c = make_block(dim, n, 2.2 * DX, perturb, 81 + dim);
+      const auto cells = all_cells(c, perturb > 0 ? DX : 0.5 * DX, 0.5 * DX);
+      const BMatrix B = all_scni(c, cells);
+      const double tol = 1e-12 * std::pow(DX, dim - 1);
+      double total[3] = {0, 0, 0}, fmax = 0.0;
+      for (int j = 0; j < c.size(); ++j) {
+        double f[3] = {0, 0, 0};
+        for (int i = 0; i < c.size(); ++i)
+          for (int a = 0; a < dim; ++a)
+            for (int b = 0; b < dim; ++b) f[a] += cells[i].volume * sig[a][b] * B[i][j][b];
+        for (int a = 0; a < dim; ++a) {
+          total[a] += f[a];
+          fmax = std::max(fmax, std::fabs(f[a]));
+          // lattice: R = 2.2 DX misses the boundary from depth 2 (2.5 DX away)
+          if (perturb == 0.0 && c.depth(j) >= 2) EXPECT_NEAR(f[a], 0.0, tol) << "node " << j;
+        }
+      }
+      EXPECT_GT(fmax, 1e-3 * std::pow(DX, dim - 1));    // surface nodes carry the traction
+      for (int a = 0; a < dim; ++a) EXPECT_NEAR(total[a], 0.0, tol * c.size());
+    }
+  }
+}
+
+TEST(SCNI, ReportsMissingNodes)
+{
+  for (int dim : {2, 3}) {
+    const Cloud c = make_block(dim, 6, 2.0 * DX);
+    const int i = lattice_index(c, 2, 2, 2);
+    VoronoiCell cell;
+    ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, cell), VORO_OK);
+    // give the MLS only the generator and its +x neighbour
+    Cloud few = c;
+    few.x = {c.x[i], c.x[lattice_index(c, 3, 2, 2)]};
+    few.vol.resize(2);
+    few.R.resize(2);
+    std::vector<Vec3> B(2, Vec3{1, 1, 1});
+    SmoothingWork work;
+    double dist = -1.0;
+    EXPECT_EQ(scni_gradients(dim, cell, few.nodes(), 2.0 * DX,
+                             reinterpret_cast<double(*)[3]>(B.data()), work, &dist),
+              MLS_TOO_FEW);
+    EXPECT_NEAR(dist, 0.5 * DX, 1e-15);    // all face centroids of the cube are DX/2 away
+    EXPECT_EQ(work.bad_face_dist, dist);
+    for (const auto &b : B) EXPECT_TRUE(b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0);
+  }
+}
+
+/* ---------------------------------------------------------------------- nodal integration */
+
+TEST(Nodal, LinearConsistencyAndAffinePatch)
+{
+  for (int dim : {2, 3}) {
+    const int n = dim == 3 ? 6 : 10;
+    const Cloud lat = make_block(dim, n, 2.0 * DX);
+    const BMatrix Bl = all_nodal(lat);
+    expect_linear_consistency(lat, Bl);
+    expect_affine_patch(lat, Bl);
+    const Cloud irr = make_block(dim, n, 2.2 * DX, 0.25, 91 + dim);
+    const BMatrix Bi = all_nodal(irr);
+    expect_linear_consistency(irr, Bi);
+    expect_affine_patch(irr, Bi);
+  }
+}
+
+TEST(Nodal, DiffersFromSCNIOnIrregularCloud)
+{
+  // sanity: the two options are genuinely different operators
+  const Cloud c = make_block(3, 6, 2.2 * DX, 0.25, 101);
+  const BMatrix Bn = all_nodal(c);
+  const BMatrix Bs = all_scni(c, all_cells(c, DX, 0.5 * DX));
+  double diff = 0.0;
+  for (int i = 0; i < c.size(); ++i)
+    for (int j = 0; j < c.size(); ++j)
+      for (int a = 0; a < 3; ++a) diff = std::max(diff, std::fabs(Bn[i][j][a] - Bs[i][j][a]));
+  EXPECT_GT(diff, 0.1);
+}
+
+/* ---------------------------------------------------------------------- cost */
+
+// Not an acceptance test: measures voronoi_cell + scni_gradients per particle as the LAMMPS
+// glue calls them (candidates = neighbours within 3 DX in coordinates relative to the
+// particle, R = hs = 2 DX; bound = DX/2 on the lattice, DX on the perturbed cloud). Reports
+// the best of several repetitions (the machine may be shared).
+TEST(Cost, VoronoiPlusScniPerParticle3D)
+{
+  for (double perturb : {0.0, 0.25}) {
+    const Cloud c = make_block(3, 11, 2.0 * DX, perturb, 111);
+    const double bound = perturb > 0 ? DX : 0.5 * DX;
+    // candidate lists of the interior particles, built once
+    std::vector<std::vector<Vec3>> rel;
+    for (int i = 0; i < c.size(); ++i) {
+      if (c.depth(i) < 4) continue;
+      rel.emplace_back();
+      for (int j = 0; j < c.size(); ++j) {
+        const Vec3 d = {c.x[j][0] - c.x[i][0], c.x[j][1] - c.x[i][1], c.x[j][2] - c.x[i][2]};
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < 9.0 * DX * DX) rel.back().push_back(d);
+      }
+    }
+    const int nmax = 200;
+    const std::vector<double> vol(nmax, DX * DX * DX), R(nmax, 2.0 * DX);
+    std::vector<Vec3> B(nmax);
+    SmoothingWork work;
+    VoronoiCell cell;
+    const double zero[3] = {0, 0, 0};
+    double best_voro = 1e30, best_scni = 1e30;
+    long ncand = 0, nfaces = 0;
+    for (int rep = 0; rep < 10; ++rep) {
+      double t_voro = 0.0, t_scni = 0.0;
+      ncand = nfaces = 0;
+      for (const auto &r : rel) {
+        ASSERT_LE((int) r.size(), nmax);
+        const MLSNodes nodes{(int) r.size(), reinterpret_cast<const double(*)[3]>(r.data()),
+                             vol.data(), R.data()};
+        const auto t0 = std::chrono::steady_clock::now();
+        ASSERT_EQ(voronoi_cell(3, zero, nodes.n, nodes.x, bound, cell, work), VORO_OK);
+        const auto t1 = std::chrono::steady_clock::now();
+        ASSERT_EQ(scni_gradients(3, cell, nodes, 2.0 * DX, reinterpret_cast<double(*)[3]>(B.data()),
+                                 work),
+                  MLS_OK);
+        const auto t2 = std::chrono::steady_clock::now();
+        t_voro += std::chrono::duration<double, std::micro>(t1 - t0).count();
+        t_scni += std::chrono::duration<double, std::micro>(t2 - t1).count();
+        ncand += nodes.n;
+        nfaces += (long) cell.faces.size();
+      }
+      best_voro = std::min(best_voro, t_voro / rel.size());
+      best_scni = std::min(best_scni, t_scni / rel.size());
+    }
+    std::printf("[cost] perturb %.2f: %.0f candidates, %.1f faces: voronoi_cell %.2f us, "
+                "scni_gradients %.2f us per particle\n",
+                perturb, (double) ncand / rel.size(), (double) nfaces / rel.size(), best_voro,
+                best_scni);
+    EXPECT_EQ(rel.size(), 27u);
+  }
+}
