@@ -6,7 +6,8 @@ from .geometry import lattice_2d, write_gsph_data, write_smd_data
 L, E, NU, RHO = 2.54, 1.0, 0.49, 1.0
 SPEED = 0.05          # closing speed of the platens together (each moves SPEED/2)
 STRAIN_END = 0.92
-NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the initial spacing
+NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the spacing that the
+                      # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
 VARIANTS = ("updated", "total", "eulerian", "nodal", "tlsph", "ulsph")
 
@@ -27,7 +28,7 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
 variable t equal time
 variable strain equal {SPEED}*time/{gap0}
 variable nn equal c_h[1]
-variable bad equal (c_h[1]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
+variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
 """
     if variant in ("tlsph", "ulsph"):
         write_smd_data(workdir / "billet.data", pts, vol, RHO * vol, R, 0.5 * dx, box)
@@ -60,7 +61,7 @@ fix vtop top smd/setvel 0 {-v} 0
 compute ftop top reduce sum fy
 compute h all gsph/health {dx:.9g}
 {common}
-fix out all print 50 "$t ${{strain}} c_ftop c_h[1] c_h[2] c_h[3] c_h[4]" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad"
+fix out all print 50 "$t ${{strain}} $(c_ftop) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 thermo 500
@@ -79,16 +80,16 @@ atom_modify map array
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data billet.data
-pair_style gsph cutfactor 2.0
+pair_style gsph cutfactor 3.0
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 3.0
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
-fix bot all gsph/wall y lo {ylo:.12g} vel {v} stick
-fix top all gsph/wall y hi {yhi:.12g} vel {-v} stick
+fix bot all gsph/wall y lo 0.0 vel {v} stick
+fix top all gsph/wall y hi {L:.12g} vel {-v} stick
 compute h all gsph/health {dx:.9g}
 {common}
-fix out all print 50 "$t ${{strain}} f_top[2] c_h[1] c_h[2] c_h[3] c_h[4]" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad"
+fix out all print 50 "$t ${{strain}} $(f_top[2]) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 thermo 500
@@ -106,7 +107,7 @@ def summarize(names, table):
     if table.shape[0] == 0:
         return out
     c = {n: table[:, k] for k, n in enumerate(names)}
-    bad = (c["nnmin"] < NN_TRIP) | (c["Jmin"] <= 0) | (c["nbad"] > 0)
+    bad = (c["nnaff"] < NN_TRIP) | (c["Jmin"] <= 0) | (c["nbad"] > 0)
     ok_rows = np.where(~bad)[0]
     last_ok = ok_rows[-1] if ok_rows.size else 0
     out["max_stable_strain"] = float(c["strain"][last_ok])
@@ -114,8 +115,8 @@ def summarize(names, table):
         k = int(np.argmax(bad))
         out["unstable_at"] = float(c["strain"][k])
         reason = []
-        if c["nnmin"][k] < NN_TRIP:
-            reason.append(f"clumping (nearest neighbour {c['nnmin'][k]:.2f} of spacing)")
+        if c["nnaff"][k] < NN_TRIP:
+            reason.append(f"clumping (nearest neighbour {c['nnaff'][k]:.2f} of the affine spacing)")
         if c["Jmin"][k] <= 0:
             reason.append("det F <= 0")
         if c["nbad"][k] > 0:

@@ -25,11 +25,11 @@ def write(workdir, resolution="coarse", variant="updated", support=2.0, cfl=0.3,
     dmax = max(dxy, dz)
     R = support * dmax
     box = [(-3.2 * R0, 3.2 * R0), (-3.2 * R0, 3.2 * R0), (-0.2 * L0, 1.1 * L0)]
-    zw = 0.5 * dz    # wall plane for the particle centres: the impact face is at z = 0
+    zw = 0.0    # the impact face; fix gsph/wall keeps particle centres half a cell off it
     common = f"""
 variable t equal time
 variable zmax equal bound(all,zmax)
-variable r atom sqrt(x*x+y*y)*(z<{zw + 0.5 * dz:.9g})
+variable r atom sqrt(x*x+y*y)*(z<{zw + 0.75 * dz:.9g})
 compute rfoot all reduce max v_r
 variable Lf equal (v_zmax+{0.5 * dz:.9g})*1000
 variable rf equal (c_rfoot+{0.5 * dxy:.9g})*1000
@@ -64,7 +64,7 @@ compute epmax all reduce max c_p
 compute h all gsph/health {0.5 * min(dxy, dz):.9g}
 {common}
 variable epmax equal c_epmax
-fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} 0.0 c_h[1] c_h[2]" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
+fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} 0.0 $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
 fix halt all halt 20 v_t > {T_END} error continue
 thermo 200
 thermo_style custom step time dt ke v_Lf v_rf c_epmax
@@ -86,9 +86,9 @@ neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data bar.data
 velocity all set 0 0 {-V0} units box
-pair_style gsph cutfactor 2.0
+pair_style gsph cutfactor 3.0
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} {reset}
+fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0
 fix mat all gsph/material j2 E {E} nu {NU} sigma0 {SY} H {H} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix wall all gsph/wall z lo {zw:.9g} slip
@@ -97,7 +97,7 @@ compute epmax all reduce max c_pa
 compute h all gsph/health {0.5 * min(dxy, dz):.9g}
 {common}
 variable epmax equal c_epmax
-fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} f_wall[3] c_h[1] c_h[2]" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
+fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
 fix halt all halt 20 v_t > {T_END} error continue
 thermo 200
 thermo_style custom step time dt ke pe v_Lf v_rf c_epmax f_ref[1]

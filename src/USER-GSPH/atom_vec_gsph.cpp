@@ -58,8 +58,8 @@ AtomVecGSPH::AtomVecGSPH(LAMMPS *lmp) :
   fields_copy = fields_grow;
   // ghosts need what the shape functions and the contact test read; state that changes
   // during a run (volume at resets) is communicated by the GSPH fixes when it changes
-  fields_border = {"rmass", "vfrac", "radius", "molecule"};
-  fields_border_vel = {"rmass", "vfrac", "radius", "molecule"};
+  fields_border = {"rmass", "vfrac", "radius", "molecule", "x0"};
+  fields_border_vel = {"rmass", "vfrac", "radius", "molecule", "x0"};
   fields_exchange = fields_grow;
   fields_restart = fields_grow;
   fields_create = fields_grow;

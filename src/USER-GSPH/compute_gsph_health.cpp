@@ -16,7 +16,10 @@
 #include "pair.h"
 #include "update.h"
 
+#include <Eigen/Dense>
+
 #include <cmath>
+#include <vector>
 
 using namespace LAMMPS_NS;
 
@@ -31,7 +34,7 @@ ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
   spacing = utils::numeric(FLERR, arg[3], false, lmp);
   if (spacing <= 0.0) error->all(FLERR, 3, "Compute gsph/health: spacing must be > 0");
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 5;
   extvector = 0;
   memory->create(vector, size_vector, "gsph/health:vector");
 }
@@ -41,11 +44,11 @@ ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
 void ComputeGSPHHealth::init()
 {
   if (!force->pair) error->all(FLERR, "Compute gsph/health needs a pair style (for the ghost cutoff)");
-  if (spacing > force->pair->cutforce)
+  if (2.0 * spacing > force->pair->cutforce)
     error->all(FLERR, "Compute gsph/health: spacing {} exceeds the pair cutoff {}", spacing,
                force->pair->cutforce);
   auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
-  req->set_cutoff(spacing);
+  req->set_cutoff(2.0 * spacing);
 }
 
 void ComputeGSPHHealth::init_list(int, NeighList *ptr)
@@ -64,17 +67,45 @@ void ComputeGSPHHealth::compute_vector()
   const int dim = domain->dimension;
   double nnmin = spacing, jlo = 1.0e300, jhi = -1.0e300, nbad = 0.0;
 
+  // expected nearest spacing of the affinely deformed arrangement: sigma_min(F) * spacing
+  std::vector<double> smin(nlocal, 1.0);
+  if (atom->smd_data_9_flag) {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double *F = atom->smd_data_9[i];
+      Eigen::Matrix3d M;
+      M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
+      if (!M.allFinite()) continue;
+      if (dim == 2) {
+        Eigen::Matrix2d C = M.topLeftCorner<2, 2>().transpose() * M.topLeftCorner<2, 2>();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+        es.computeDirect(C, Eigen::EigenvaluesOnly);
+        smin[i] = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+      } else {
+        Eigen::Matrix3d C = M.transpose() * M;
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(C, Eigen::EigenvaluesOnly);
+        smin[i] = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+      }
+    }
+  }
+  double nnaff = 1.0e300;
   neighbor->build_one(list);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const int *jlist = list->firstneigh[i];
+    double nni = 1.0e300;
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       if (!(mask[j] & groupbit)) continue;
       const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1];
       const double dz = dim == 3 ? x[j][2] - x[i][2] : 0.0;
-      nnmin = MIN(nnmin, std::sqrt(dx * dx + dy * dy + dz * dz));
+      nni = MIN(nni, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    if (nni < 1.0e300) {
+      nnmin = MIN(nnmin, nni);
+      if (smin[i] > 0.0) nnaff = MIN(nnaff, nni / (smin[i] * spacing));
     }
   }
   for (int i = 0; i < nlocal; i++) {
@@ -91,12 +122,13 @@ void ComputeGSPHHealth::compute_vector()
       jhi = MAX(jhi, J);
     }
   }
-  double loc[3] = {nnmin / spacing, jlo, -jhi}, all[3];
-  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_MIN, world);
+  double loc[4] = {nnmin / spacing, jlo, -jhi, nnaff}, all[4];
+  MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_MIN, world);
   double bad = 0.0;
   MPI_Allreduce(&nbad, &bad, 1, MPI_DOUBLE, MPI_SUM, world);
   vector[0] = all[0];
   vector[1] = atom->smd_data_9_flag ? all[1] : 1.0;
   vector[2] = atom->smd_data_9_flag ? -all[2] : 1.0;
   vector[3] = bad;
+  vector[4] = MIN(all[3], 1.0e3);
 }

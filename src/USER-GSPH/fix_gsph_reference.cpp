@@ -21,6 +21,8 @@
 #include "gsph_mls.h"
 #include "gsph_smoothing.h"
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -37,7 +39,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     listfactor(1.5), rcond_min(1.0e-8), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -74,6 +76,13 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     } else if (kw == "search") {
       listfactor = utils::numeric(FLERR, val, false, lmp);
       if (listfactor <= 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: search must be > 1");
+    } else if (kw == "support") {
+      if (strcmp(val, "grow") == 0)
+        grow_support = 1;
+      else if (strcmp(val, "fixed") == 0)
+        grow_support = 0;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: support must be grow or fixed, not {}", val);
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -91,7 +100,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   vector_flag = 1;
   size_vector = 4;
   extvector = 0;
-  comm_forward = 1;
+  comm_forward = 2;
   maxexchange_dynamic = 1;
 
   work = new GSPH::SmoothingWork();
@@ -114,6 +123,7 @@ FixGSPHReference::~FixGSPHReference()
   memory->destroy(bgrad);
   memory->destroy(facc);
   memory->destroy(wvol);
+  memory->destroy(r0);
   memory->destroy(pindex);
   delete work;
 }
@@ -139,6 +149,8 @@ void FixGSPHReference::init()
     if (atom->mask[i] & groupbit) rone = MAX(rone, atom->radius[i]);
   MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
   cutlist = listfactor * rmax;
+  // a grown support must still leave room for the cell within the candidate radius
+  rcap = 0.6 * cutlist;
   if (cutlist > force->pair->cutforce)
     error->all(FLERR,
                "Fix gsph/reference: search radius {} exceeds the pair cutoff {}; raise pair_style "
@@ -249,6 +261,14 @@ void FixGSPHReference::reset_reference()
       error->one(FLERR, "Fix gsph/reference: atom {} has det(F) = {} at the reference reset",
                  atom->tag[i], J);
     vfrac[i] *= J;
+    // the kernel support follows the largest stretch, so stretched regions keep enough
+    // neighbours for a well-conditioned linear MLS fit
+    if (grow_support) {
+      Eigen::Matrix3d M;
+      M << Fn[0], Fn[1], Fn[2], Fn[3], Fn[4], Fn[5], Fn[6], Fn[7], Fn[8];
+      const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+      atom->radius[i] = MIN(r0[i] * MAX(1.0, smax), rcap);
+    }
   }
   build();
 }
@@ -274,6 +294,7 @@ void FixGSPHReference::build()
     if (!(vfrac[i] > 0.0))
       error->one(FLERR, "GSPH atom {} has volume {}: set a positive volume (set ... volume)",
                  tag[i], vfrac[i]);
+    if (r0[i] < 0.0) r0[i] = radius[i];
     if (!(radius[i] > 0.0))
       error->one(FLERR,
                  "GSPH atom {} has support radius {}: set a positive radius (data file column or "
@@ -285,6 +306,8 @@ void FixGSPHReference::build()
 
   // candidates of atom i: i itself first, then its neighbours within the search radius
   std::vector<double> cx, cvol, cR;
+  GSPH::VoronoiCell cellbuf;
+  work->rcond_min = rcond_min;
   std::vector<int> cidx;
   std::vector<double> B;
   std::vector<int> off(nlocal + 1, 0);
@@ -334,10 +357,22 @@ void FixGSPHReference::build()
     int status = 0;
     double wi = vfrac[i];
     if (integration == SCNI) {
-      const double bound = 0.5 * std::pow(vfrac[i], 1.0 / dim);
-      GSPH::VoronoiCell cell;
-      status = GSPH::voronoi_cell(dim, origin, n - 1,
-                                  reinterpret_cast<const double(*)[3]>(cx.data() + 3), bound, cell);
+      // surface cells are bounded by the deformed initial cell F_acc (cube of the initial
+      // spacing), which is exact on a lattice and follows the material afterwards
+      const double *Fa = facc[i];
+      const double detF = Fa[0] * (Fa[4] * Fa[8] - Fa[5] * Fa[7]) -
+          Fa[1] * (Fa[3] * Fa[8] - Fa[5] * Fa[6]) + Fa[2] * (Fa[3] * Fa[7] - Fa[4] * Fa[6]);
+      const double s0 = std::pow(vfrac[i] / detF, 1.0 / dim);
+      const double id = 1.0 / detF;
+      const double Finv[9] = {(Fa[4] * Fa[8] - Fa[5] * Fa[7]) * id, (Fa[2] * Fa[7] - Fa[1] * Fa[8]) * id,
+                              (Fa[1] * Fa[5] - Fa[2] * Fa[4]) * id, (Fa[5] * Fa[6] - Fa[3] * Fa[8]) * id,
+                              (Fa[0] * Fa[8] - Fa[2] * Fa[6]) * id, (Fa[2] * Fa[3] - Fa[0] * Fa[5]) * id,
+                              (Fa[3] * Fa[7] - Fa[4] * Fa[6]) * id, (Fa[1] * Fa[6] - Fa[0] * Fa[7]) * id,
+                              (Fa[0] * Fa[4] - Fa[1] * Fa[3]) * id};
+      GSPH::VoronoiCell &cell = cellbuf;
+      status = GSPH::voronoi_cell_deformed(dim, origin, n - 1,
+                                           reinterpret_cast<const double(*)[3]>(cx.data() + 3),
+                                           Finv, 0.5 * s0, cell, *work);
       if (status != 0)
         error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                    status);
@@ -400,6 +435,10 @@ void FixGSPHReference::build()
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
   }
+  // ghosts carry the new reference too (their owners set theirs in this same call)
+  for (int i = nlocal; i < nlocal + atom->nghost; i++)
+    if (mask[i] & groupbit)
+      for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
 
   built = 1;
   last_reset = update->ntimestep;
@@ -458,7 +497,7 @@ void FixGSPHReference::grow_partners(int newmax)
   bgrad = b2;
   pindex = i2;
   maxpartner = newmax;
-  maxexchange = 2 + 4 * maxpartner + NF;
+  maxexchange = 3 + 4 * maxpartner + NF;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -471,6 +510,7 @@ void FixGSPHReference::grow_arrays(int nmax)
   memory->grow(pindex, nmax, maxpartner, "gsph/reference:pindex");
   memory->grow(facc, nmax, NF, "gsph/reference:facc");
   memory->grow(wvol, nmax, "gsph/reference:wvol");
+  memory->grow(r0, nmax, "gsph/reference:r0");
   nmax_local = nmax;
 }
 
@@ -487,6 +527,7 @@ void FixGSPHReference::copy_arrays(int i, int j, int)
   memcpy(bgrad[j], bgrad[i], 3 * np * sizeof(double));
   memcpy(facc[j], facc[i], NF * sizeof(double));
   wvol[j] = wvol[i];
+  r0[j] = r0[i];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -496,6 +537,7 @@ void FixGSPHReference::set_arrays(int i)
   npartner[i] = 0;
   for (int k = 0; k < NF; k++) facc[i][k] = (k % 4 == 0) ? 1.0 : 0.0;
   wvol[i] = 0.0;
+  r0[i] = -1.0;    // taken from the radius at the first build
 }
 
 /* ---------------------------------------------------------------------- */
@@ -509,6 +551,7 @@ int FixGSPHReference::pack_exchange(int i, double *buf)
   for (int k = 0; k < 3 * np; k++) buf[m++] = bgrad[i][k];
   for (int k = 0; k < NF; k++) buf[m++] = facc[i][k];
   buf[m++] = wvol[i];
+  buf[m++] = r0[i];
   return m;
 }
 
@@ -524,6 +567,7 @@ int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
   for (int k = 0; k < 3 * np; k++) bgrad[nlocal][k] = buf[m++];
   for (int k = 0; k < NF; k++) facc[nlocal][k] = buf[m++];
   wvol[nlocal] = buf[m++];
+  r0[nlocal] = buf[m++];
   return m;
 }
 
@@ -550,14 +594,14 @@ void FixGSPHReference::unpack_restart(int nlocal, int nth)
 
 int FixGSPHReference::size_restart(int i)
 {
-  return 3 + 4 * npartner[i] + NF;
+  return 4 + 4 * npartner[i] + NF;
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGSPHReference::maxsize_restart()
 {
-  return 3 + 4 * maxpartner + NF;
+  return 4 + 4 * maxpartner + NF;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -592,17 +636,23 @@ void FixGSPHReference::restart(char *buf)
 
 int FixGSPHReference::pack_forward_comm(int n, int *list_, double *buf, int, int *)
 {
-  const double *vfrac = atom->vfrac;
-  for (int k = 0; k < n; k++) buf[k] = vfrac[list_[k]];
-  return n;
+  const double *vfrac = atom->vfrac, *radius = atom->radius;
+  for (int k = 0; k < n; k++) {
+    buf[2 * k] = vfrac[list_[k]];
+    buf[2 * k + 1] = radius[list_[k]];
+  }
+  return 2 * n;
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixGSPHReference::unpack_forward_comm(int n, int first, double *buf)
 {
-  double *vfrac = atom->vfrac;
-  for (int k = 0; k < n; k++) vfrac[first + k] = buf[k];
+  double *vfrac = atom->vfrac, *radius = atom->radius;
+  for (int k = 0; k < n; k++) {
+    vfrac[first + k] = buf[2 * k];
+    radius[first + k] = buf[2 * k + 1];
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -81,7 +81,9 @@ class FixGSPHReference : public Fix {
   double maxdev;    // max |F_rel - I| of the last force evaluation, set by the pair
   bigint nresets;
   double reset_time;
-  double cutlist;
+  double cutlist, rcap;
+  double *r0;          // initial support radius of the atom
+  int grow_support;
   GSPH::SmoothingWork *work;
 
   void reset_reference();

@@ -27,6 +27,7 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
     captured(nullptr)
 {
   if (narg < 6) utils::missing_cmd_args(FLERR, "fix gsph/wall", error);
+  if (!atom->smd_data_9_flag || !atom->rho_flag) error->all(FLERR, "Fix gsph/wall requires atom_style gsph");
   if (strcmp(arg[3], "x") == 0)
     dir = 0;
   else if (strcmp(arg[3], "y") == 0)
@@ -112,7 +113,26 @@ void FixGSPHWall::setup(int vflag)
 bool FixGSPHWall::on_wall(int i) const
 {
   if (stick) return captured[i] > 0.0;
-  return side * (atom->x[i][dir] - pos) <= 0.0;
+  return side * (atom->x[i][dir] - pos) <= offset(i);
+}
+
+/* ----------------------------------------------------------------------
+   a particle is a cell, not a point: its face towards the wall lies half the extent of its
+   deformed initial cell (F times a cube of the initial spacing) from its centre, so the wall
+   holds the centre that far off the plane. Holding centres on the plane would leave the outer
+   half-cells outside the body and crush the wall layer through the MLS extrapolation.
+------------------------------------------------------------------------- */
+
+double FixGSPHWall::offset(int i) const
+{
+  const double *F = atom->smd_data_9[i];
+  const double Fa = fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) + fabs(F[3 * dir + 2]);
+  const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+      F[2] * (F[3] * F[7] - F[4] * F[6]);
+  // initial volume from the reference volume and the deformation up to now
+  const double v0 = (J > 0.0 && atom->rho[i] > 0.0) ? atom->rmass[i] / (atom->rho[i] * J) : atom->vfrac[i];
+  const double s0 = std::pow(v0, 1.0 / domain->dimension);
+  return 0.5 * s0 * (domain->dimension == 2 && dir < 2 ? fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) : Fa);
 }
 
 /* ----------------------------------------------------------------------
@@ -126,8 +146,9 @@ void FixGSPHWall::post_integrate()
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (side * (x[i][dir] - pos) <= 0.0) {
-      x[i][dir] = pos;
+    const double off = offset(i);
+    if (side * (x[i][dir] - pos) <= off) {
+      x[i][dir] = pos + side * off;
       if (side * (v[i][dir] - vel) < 0.0) v[i][dir] = vel;    // perfectly inelastic arrival
       if (stick) {
         captured[i] = 1.0;
@@ -150,17 +171,18 @@ void FixGSPHWall::post_force(int)
   for (int k = 0; k < 3; k++) fwall[k] = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    const double off = offset(i);
     if (stick) {
-      if (side * (x[i][dir] - pos) <= 0.0) captured[i] = 1.0;
+      if (side * (x[i][dir] - pos) <= off) captured[i] = 1.0;
       if (captured[i] == 0.0) continue;
       for (int k = 0; k < 3; k++) {
         fwall[k] += f[i][k];
         f[i][k] = 0.0;
         v[i][k] = (k == dir) ? vel : 0.0;
       }
-      x[i][dir] = pos;
+      x[i][dir] = pos + side * off;
     } else {
-      if (side * (x[i][dir] - pos) > 0.0) continue;
+      if (side * (x[i][dir] - pos) > off) continue;
       // unilateral: hold only while pushed against the wall
       if (side * f[i][dir] > 0.0) continue;
       fwall[dir] += f[i][dir];

@@ -52,6 +52,7 @@ class FixGSPHWall : public Fix {
   double *captured;    // stick mode: 1 once the particle touched the wall
 
   bool on_wall(int) const;
+  double offset(int) const;
 };
 
 }    // namespace LAMMPS_NS

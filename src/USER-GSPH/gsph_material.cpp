@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -29,7 +30,9 @@ namespace {
   static constexpr double kReturnTol = 1e-13;
   static constexpr double kBracketTol = 4e-16;
   static constexpr int kMaxReturnIter = 100;
-  static constexpr int kMaxJacobiSweeps = 4;
+  // eigenpairs of computeDirect are repaired when two eigenvalues are closer than this
+  // fraction of the spread (its error there is ~1e-16 / fraction)
+  static constexpr double kEigRepairGap = 1e-2;
   static constexpr double kDefaultChi = 0.9;
   static constexpr double kDefaultEps0 = 1.0;
 
@@ -89,50 +92,42 @@ namespace {
     return (Fn - Fo) * Fo.inverse();
   }
 
-  // A = V diag(d) V^T for symmetric A. computeDirect is fast but its eigenvalues lose about
-  // half the digits near a double eigenvalue (every uniaxial state), and its eigenvectors
-  // with them; Jacobi sweeps on the nearly diagonal V^T A V restore full precision cheaply.
+  // A = V diag(d) V^T for symmetric A. computeDirect (closed form, shifted and scaled by the
+  // deviator) is fast, but near a double eigenvalue (every uniaxial state) the close pair loses
+  // about half its digits and its vectors are orthogonal only to ~1e-8. The third eigenvalue
+  // is always well separated (one of the two gaps is at least half the spread), so its vector
+  // is accurate: keep it, orthonormalise the other two against it and diagonalise A on their
+  // plane exactly with one Jacobi rotation. Result: backward stable, |V D V^T - A| ~ eps |A|.
   inline void sym_eig(const Mat3 &A, Vec3 &d, Mat3 &V)
   {
     Eigen::SelfAdjointEigenSolver<Mat3> es;
     es.computeDirect(A);
-    V = es.eigenvectors();
-    Mat3 D = V.transpose() * A * V;
-    for (int sweep = 0; sweep < kMaxJacobiSweeps; ++sweep) {
-      bool rotated = false;
-      for (int p = 0; p < 2; ++p) {
-        for (int q = p + 1; q < 3; ++q) {
-          const double apq = D(p, q);
-          if (apq == 0.0) continue;
-          const double app = D(p, p), aqq = D(q, q);
-          // negligible against both diagonal entries (Numerical Recipes' test)
-          if (std::fabs(app) + 100.0 * std::fabs(apq) == std::fabs(app) &&
-              std::fabs(aqq) + 100.0 * std::fabs(apq) == std::fabs(aqq)) {
-            D(p, q) = D(q, p) = 0.0;
-            continue;
-          }
-          const double theta = 0.5 * (aqq - app) / apq;
-          double t = 1.0 / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
-          if (theta < 0.0) t = -t;
-          const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
-          const int r = 3 - p - q;
-          D(p, p) = app - t * apq;
-          D(q, q) = aqq + t * apq;
-          D(p, q) = D(q, p) = 0.0;
-          const double arp = D(r, p), arq = D(r, q);
-          D(r, p) = D(p, r) = c * arp - s * arq;
-          D(r, q) = D(q, r) = s * arp + c * arq;
-          for (int i = 0; i < 3; ++i) {
-            const double vip = V(i, p), viq = V(i, q);
-            V(i, p) = c * vip - s * viq;
-            V(i, q) = s * vip + c * viq;
-          }
-          rotated = true;
-        }
-      }
-      if (!rotated) break;
+    const Vec3 &ev = es.eigenvalues();
+    const Mat3 &W = es.eigenvectors();
+    const double gap_lo = ev(1) - ev(0), gap_hi = ev(2) - ev(1);
+    // errors grow like eps / (relative gap): clean separation needs no repair
+    if (std::min(gap_lo, gap_hi) > kEigRepairGap * (gap_lo + gap_hi)) {
+      d = ev;
+      V = W;
+      return;
     }
-    d = D.diagonal();
+    const int k = gap_hi > gap_lo ? 2 : 0;    // most distinct eigenvalue
+    const Vec3 a = W.col(k);
+    const Vec3 b = (W.col(1) - a.dot(W.col(1)) * a).normalized();
+    const Vec3 c = a.cross(b);
+    const Vec3 Ab = A * b, Ac = A * c;
+    const double dbb = b.dot(Ab), dcc = c.dot(Ac), dbc = b.dot(Ac);
+    double tb = 0.0;    // tan of the rotation angle in the (b, c) plane
+    if (dbc != 0.0) {
+      const double theta = 0.5 * (dcc - dbb) / dbc;
+      tb = 1.0 / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
+      if (theta < 0.0) tb = -tb;
+    }
+    const double cs = 1.0 / std::sqrt(tb * tb + 1.0), sn = tb * cs;
+    V.col(0) = a;
+    V.col(1) = cs * b - sn * c;
+    V.col(2) = sn * b + cs * c;
+    d = Vec3(a.dot(A * a), dbb - tb * dbc, dcc + tb * dbc);
   }
 
   // V diag(w) V^T into 6 comps
@@ -168,8 +163,7 @@ namespace {
   // psi = mu/2 (I1 - 3) - mu lnJ + lambda/2 lnJ^2
   struct NeoHookeanLaw {
     static constexpr const char *kName = "neohookean";
-    static void kirchhoff(const Mat3 &bm, double lnJ, double lam, double mu, Mat3 &tau,
-                          double &psi)
+    static void kirchhoff(const Mat3 &bm, double lnJ, double lam, double mu, Mat3 &tau, double &psi)
     {
       tau = mu * bm;
       tau.diagonal().array() += lam * lnJ;
@@ -185,9 +179,9 @@ namespace {
     double bulk_modulus() const override { return K_; }
     double shear_modulus() const override { return G_; }
 
-    int update(int n, const double (*F_new)[9], const double (*F_old)[9], double /*dt*/,
-               double *h, double * /*eps_p*/, double *eps_p_rate, double * /*temperature*/,
-               double (*sigma)[6], double *psi, double *dwp) const override
+    int update(int n, const double (*F_new)[9], const double (*F_old)[9], double /*dt*/, double *h,
+               double * /*eps_p*/, double *eps_p_rate, double * /*temperature*/, double (*sigma)[6],
+               double *psi, double *dwp) const override
     {
       int bad = -1;
       for (int k = 0; k < n; ++k) {
@@ -334,6 +328,9 @@ namespace {
       // r(0) = phi > 0 and r(q_tr/3G) = -sigma_y <= 0 bracket the root
       double lo = 0.0, hi = q_tr / threeG;
       double x = phi / (threeG + dY0 * th0);
+      // first yield: the hardening slope is infinite at eps_p = 0 (n < 1). The root obeys
+      // 3G x <= phi and B x^n th0 <= phi (exactly without heating): start from the tighter
+      if (ep_n <= 0.0 && B > 0.0) x = std::min(x, std::pow(phi / (B * th0), 1.0 / n));
       if (!(x > 0.0 && x <= hi)) x = 0.5 * hi;
       for (int it = 0; it < kMaxReturnIter; ++it) {
         double dr;
@@ -463,8 +460,7 @@ namespace {
       return true;
     }
 
-    bool get_or(const std::string &key, double def, double &v, const char *what,
-                bool (*ok)(double))
+    bool get_or(const std::string &key, double def, double &v, const char *what, bool (*ok)(double))
     {
       if (!has(key)) {
         v = def;
@@ -485,12 +481,30 @@ namespace {
     std::map<std::string, double> values_;
   };
 
-  bool positive(double v) { return v > 0.0; }
-  bool non_negative(double v) { return v >= 0.0; }
-  bool poisson(double v) { return v > -1.0 && v < 0.5; }
-  bool flag(double v) { return v == 0.0 || v == 1.0; }
-  bool rate_flag(double v) { return v == 0.0 || v == 1.0 || v == 2.0; }
-  bool unit_interval(double v) { return v >= 0.0 && v <= 1.0; }
+  bool positive(double v)
+  {
+    return v > 0.0;
+  }
+  bool non_negative(double v)
+  {
+    return v >= 0.0;
+  }
+  bool poisson(double v)
+  {
+    return v > -1.0 && v < 0.5;
+  }
+  bool flag(double v)
+  {
+    return v == 0.0 || v == 1.0;
+  }
+  bool rate_flag(double v)
+  {
+    return v == 0.0 || v == 1.0 || v == 2.0;
+  }
+  bool unit_interval(double v)
+  {
+    return v >= 0.0 && v <= 1.0;
+  }
 
   bool elastic_constants(Keywords &kw, double &K, double &G)
   {
@@ -572,8 +586,9 @@ namespace {
   std::unique_ptr<Material> make_jc(Keywords &kw,
                                     const std::vector<std::pair<std::string, double>> &p)
   {
-    if (!kw.parse(p, {"E", "nu", "A", "B", "n", "C", "m", "eps0", "Tr", "Tm", "Cp", "chi", "rate",
-                      "soften", "heat", "rho"}))
+    if (!kw.parse(p,
+                  {"E", "nu", "A", "B", "n", "C", "m", "eps0", "Tr", "Tm", "Cp", "chi", "rate",
+                   "soften", "heat", "rho"}))
       return nullptr;
     double K, G;
     if (!elastic_constants(kw, K, G)) return nullptr;

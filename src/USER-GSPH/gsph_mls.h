@@ -24,7 +24,7 @@ struct MLSNodes {
 // MLS shape functions at point p, eq. 22 with the linear scaled basis of eq. 23,
 // p((y - x) / hs), where hs is a basis scale chosen by the caller (e.g. the local support
 // radius; N is mathematically independent of hs, hs only conditions the moment matrix M).
-//   dim = 2 (uses x,y only; z ignored) or 3.
+//   dim = 2 (uses x,y only; z ignored) or 3 (any other value is treated as 3).
 //   N[j] is written for every node j (exactly 0 outside its support).
 //   If dN != nullptr, dN[j][0..2] is the exact gradient of N_j at p, including the derivative
 //   of M (dN[j][2] = 0 in 2D).

@@ -5,7 +5,16 @@
 
 #include "gsph_smoothing.h"
 
+// voro++'s headers are not warning-clean; keep the project's warning flags useful
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wshadow"
+#endif
 #include <voro++.hh>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -42,7 +51,7 @@ SmoothingWork &SmoothingWork::operator=(SmoothingWork &&) noexcept = default;
 /* ---------------------------------------------------------------------- */
 
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
-                 VoronoiCell &cell, SmoothingWork &work)
+                 VoronoiCell &cell, SmoothingWork &work, const double *G)
 {
   cell.faces.clear();
   cell.volume = cell.rmax = 0.0;
@@ -83,7 +92,17 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   // are labelled with the neighbour, not the box.
   voro::voronoicell_neighbor &vc = vs.vc;
   vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
-  double rmax2 = rmax2_box;
+  // optional parallelepiped {x : |G (x - xi)|_inf <= 1}: the deformed initial cell, a bound
+  // that follows the material at free surfaces (walls ids -7..-12)
+  if (G) {
+    for (int k = 0; k < dim; ++k) {
+      const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound, dim == 3 ? G[3 * k + 2] * bound : 0.0};
+      if (!vc.nplane(g[0], g[1], g[2], 2.0, -7 - 2 * k)) return VORO_DEGENERATE;
+      if (!vc.nplane(-g[0], -g[1], -g[2], 2.0, -8 - 2 * k)) return VORO_DEGENERATE;
+    }
+  }
+  double rmax2 = G ? std::min(rmax2_box, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0))
+                   : rmax2_box;
   for (const Cut &c : vs.cuts) {
     if (c.d2 >= 4.0 * rmax2) break;
     if (!vc.nplane(c.d[0], c.d[1], c.d[2], c.d2, c.j)) return VORO_DEGENERATE;
@@ -174,7 +193,53 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
                  VoronoiCell &cell)
 {
   static thread_local SmoothingWork work;
-  return voronoi_cell(dim, xi, n, xj, bound, cell, work);
+  return voronoi_cell(dim, xi, n, xj, bound, cell, work, nullptr);
+}
+
+int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
+                          const double Finv[9], double half, VoronoiCell &cell,
+                          SmoothingWork &work, bool *surface)
+{
+  // parallelepiped x = F y, |y|_inf <= h  <=>  |(1/h) F^-1 x|_inf <= 1; the box only has to
+  // contain the loose parallelepiped (twice as large)
+  double Gl[9], Gt[9];
+  for (int k = 0; k < 9; ++k) {
+    Gt[k] = Finv[k] / half;
+    Gl[k] = 0.5 * Gt[k];
+  }
+  // |x_a| <= 2h * sum_b |F_ab|: compute F from F^-1 is not needed, bound by the vertices
+  double F[9];
+  {
+    const double *A = Finv;
+    const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+        A[2] * (A[3] * A[7] - A[4] * A[6]);
+    if (!(std::fabs(det) > 0.0)) return VORO_BAD_INPUT;
+    const double id = 1.0 / det;
+    F[0] = (A[4] * A[8] - A[5] * A[7]) * id;
+    F[1] = (A[2] * A[7] - A[1] * A[8]) * id;
+    F[2] = (A[1] * A[5] - A[2] * A[4]) * id;
+    F[3] = (A[5] * A[6] - A[3] * A[8]) * id;
+    F[4] = (A[0] * A[8] - A[2] * A[6]) * id;
+    F[5] = (A[2] * A[3] - A[0] * A[5]) * id;
+    F[6] = (A[3] * A[7] - A[4] * A[6]) * id;
+    F[7] = (A[1] * A[6] - A[0] * A[7]) * id;
+    F[8] = (A[0] * A[4] - A[1] * A[3]) * id;
+  }
+  double box = 0.0;
+  for (int a = 0; a < dim; ++a) {
+    double r = 0.0;
+    for (int b = 0; b < dim; ++b) r += std::fabs(F[3 * a + b]);
+    box = std::max(box, r);
+  }
+  box *= 2.0 * half * 1.01;
+  if (surface) *surface = false;
+  int st = voronoi_cell(dim, xi, n, xj, box, cell, work, Gl);
+  if (st != VORO_OK) return st;
+  bool open = false;
+  for (const CellFace &f : cell.faces) open |= f.nb < 0;
+  if (!open) return VORO_OK;
+  if (surface) *surface = true;
+  return voronoi_cell(dim, xi, n, xj, box, cell, work, Gt);
 }
 
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],

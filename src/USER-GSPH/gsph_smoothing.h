@@ -68,7 +68,8 @@ struct SmoothingWork {
 // Face centroids and normals are exact for the planar polygons, so the divergence theorem
 // holds to round-off: sum_f na_f = 0, sum_f c_f (x) na_f = volume * I.
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
-                 VoronoiCell &cell, SmoothingWork &work);
+                 VoronoiCell &cell, SmoothingWork &work,
+                 const double *G = nullptr);
 // Same, with a thread-local scratch.
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
                  VoronoiCell &cell);
@@ -79,14 +80,24 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // longer tile). If that cell still has a box face the particle is on a free surface, and the
 // cell is rebuilt with bound_surface (e.g. 0.5 V^(1/dim)) so it does not bulge outwards.
 // Returns as voronoi_cell; *surface (if non-null) = whether the second box was used.
+// Cell bounded by the deformed initial cell: the parallelepiped x = F y, |y|_inf <= half
+// (Finv = F^-1, row-major). Interior cells are first built with a parallelepiped twice as
+// large; if that still clips them (free surface) they are rebuilt with the tight one, so
+// surface cells follow the material's deformation instead of an axis-aligned box.
+int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
+                          const double Finv[9], double half, VoronoiCell &cell,
+                          SmoothingWork &work, bool *surface = nullptr);
+
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
                           double bound_interior, double bound_surface, VoronoiCell &cell,
                           SmoothingWork &work, bool *surface = nullptr);
 
 // SCNI smoothed gradients: B[j] = (1/V) sum_faces N_j(c_f) na_f, one quadrature point per face
 // (its centroid), which integrates the linear part of the shape functions exactly, so
-// sum_j B_j = 0 and sum_j x_j (x) B_j = I to round-off (linear consistency / integration
-// constraint). `nodes` (same frame as the cell) must contain every node whose support covers a
+// sum_j B_j = 0 and sum_j x_j (x) B_j = I to round-off for any closed cell (linear
+// consistency). When the cells tile the body (exact Voronoi cells, shared faces), the
+// integration constraint sum_I V_I B_IJ = boundary integral of N_J n follows as well.
+// `nodes` (same frame as the cell) must contain every node whose support covers a
 // face centroid, i.e. all nodes within cell.rmax + R_j of the generator. B is sized nodes.n.
 // hs = MLS basis scale (see mls_shape). Returns MLS_OK, or the worst MLS status over the faces;
 // then B is zeroed and *bad_face_dist (and work.bad_face_dist) receive the largest distance

@@ -17,6 +17,7 @@
 #include "modify.h"
 #include "update.h"
 
+#include "gsph_kernel.h"
 #include "gsph_material.h"
 #include "gsph_version.h"
 
@@ -46,7 +47,7 @@ inline void mul3(const double *A, const double *B, double *C)
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
-    Pair(lmp), cutfactor(2.0), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
+    Pair(lmp), cutfactor(2.0), stab(0.0), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
     wplastic(0.0), jmin(1.0), maxdev_local(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
@@ -145,6 +146,7 @@ void PairGSPH::compute(int eflag, int vflag)
       fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
       fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
     }
+    if (stab > 0.0) stabilize(i, Fr, mat->model->shear_modulus());
 
     // bookkeeping: density, energies, stable step, distortion since the reset
     const double vcur = Jr * vfrac[i];
@@ -173,6 +175,45 @@ void PairGSPH::compute(int eflag, int vflag)
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
+/* ----------------------------------------------------------------------
+   optional pair stabilization (opt-in): penalise the part of each partner's relative
+   displacement that F_rel does not explain, e = (x_J - x_I) - F_rel (X_J - X_I); this
+   damps the near-zero-energy modes SCNI admits on regular particle arrangements
+   (cf. Puso et al. 2008) and is zero for any affine motion, so consistency is kept
+------------------------------------------------------------------------- */
+
+void PairGSPH::stabilize(int i, const double *Fr, double shear)
+{
+  double **x = atom->x, **x0 = atom->x0, **f = atom->f;
+  const int np = ref->npartner[i];
+  const int *jp = ref->pindex[i];
+  const double R = atom->radius[i];
+  double wsum = 0.0;
+  for (int k = 0; k < np; k++) {
+    const int j = jp[k];
+    if (j == i) continue;
+    const double d0 = x0[j][0] - x0[i][0], d1 = x0[j][1] - x0[i][1], d2 = x0[j][2] - x0[i][2];
+    const double r = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    if (r < R) wsum += GSPH::kernel_w(r / R);
+  }
+  if (wsum <= 0.0) return;
+  const double c0 = stab * 2.0 * shear * ref->wvol[i] / wsum;
+  for (int k = 0; k < np; k++) {
+    const int j = jp[k];
+    if (j == i) continue;
+    const double X[3] = {x0[j][0] - x0[i][0], x0[j][1] - x0[i][1], x0[j][2] - x0[i][2]};
+    const double r2 = X[0] * X[0] + X[1] * X[1] + X[2] * X[2];
+    const double r = std::sqrt(r2);
+    if (r >= R) continue;
+    const double c = c0 * GSPH::kernel_w(r / R) / r2;
+    for (int a = 0; a < 3; a++) {
+      const double e = (x[j][a] - x[i][a]) - (Fr[3 * a] * X[0] + Fr[3 * a + 1] * X[1] + Fr[3 * a + 2] * X[2]);
+      f[i][a] += c * e;
+      f[j][a] -= c * e;
+    }
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 void PairGSPH::allocate()
@@ -199,6 +240,11 @@ void PairGSPH::settings(int narg, char **arg)
       cutfactor = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (cutfactor <= 1.0)
         error->all(FLERR, iarg + 1, "Pair gsph: cutfactor must be > 1, got {}", cutfactor);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "stabilize") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph stabilize", error);
+      stab = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (stab < 0.0) error->all(FLERR, iarg + 1, "Pair gsph: stabilize must be >= 0");
       iarg += 2;
     } else {
       error->all(FLERR, iarg, "Unknown pair_style gsph keyword: {}", arg[iarg]);

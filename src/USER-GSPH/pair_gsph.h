@@ -42,12 +42,13 @@ class PairGSPH : public Pair {
   double min_J() const { return jmin; }
 
  protected:
-  double cutfactor, cut_global, rmax;
+  double cutfactor, stab, cut_global, rmax;
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
   double dt_stable, wplastic, jmin, maxdev_local;
 
   void allocate();
+  void stabilize(int, const double *, double);
 };
 
 }    // namespace LAMMPS_NS

@@ -29,10 +29,10 @@ constexpr double kEal = 70e9, kNual = 0.3;
 
 Params jc_params(double rate, double soften, double heat, double B = kB)
 {
-  return {{"E", kEal}, {"nu", kNual}, {"A", kA},     {"B", B},       {"n", kN},
-          {"C", kC},   {"m", kM},     {"eps0", 1.0}, {"Tr", kTr},    {"Tm", kTm},
-          {"Cp", kCp}, {"chi", kChi}, {"rho", kRho}, {"rate", rate}, {"soften", soften},
-          {"heat", heat}};
+  return {{"E", kEal},   {"nu", kNual},  {"A", kA},          {"B", B},
+          {"n", kN},     {"C", kC},      {"m", kM},          {"eps0", 1.0},
+          {"Tr", kTr},   {"Tm", kTm},    {"Cp", kCp},        {"chi", kChi},
+          {"rho", kRho}, {"rate", rate}, {"soften", soften}, {"heat", heat}};
 }
 
 std::unique_ptr<Material> make(const std::string &model, const Params &p)
@@ -286,7 +286,7 @@ TEST(Material, NeoHookeanUniaxialAndBiaxialClosedForm)
         p.step(F_of(x));
         EXPECT_NEAR(std::exp(x), t, 1e-12) << l << " biax " << biax;
         EXPECT_NEAR(p.sigma[0], mu * (l * l - t * t) / J, 1e-12) << l << " biax " << biax;
-        if (biax) EXPECT_NEAR(p.sigma[1], p.sigma[0], 1e-14);
+        if (biax) { EXPECT_NEAR(p.sigma[1], p.sigma[0], 1e-14); }
         EXPECT_NEAR(p.sigma[3], 0.0, 1e-15);
       }
     }
@@ -303,8 +303,14 @@ TEST(Material, StoredEnergyConsistentWithStress)
   for (const auto &c : kElasticCases) models.push_back(make(c.model, elastic_params(c)));
   models.push_back(make("j2", {{"E", 200e9}, {"nu", 0.3}, {"sigma0", 1e12}, {"H", 0.0}}));
   models.push_back(make("johnson_cook",
-                        {{"E", 200e9}, {"nu", 0.3}, {"A", 1e12}, {"B", 0}, {"n", 1}, {"rate", 0},
-                         {"soften", 0}, {"heat", 0}}));
+                        {{"E", 200e9},
+                         {"nu", 0.3},
+                         {"A", 1e12},
+                         {"B", 0},
+                         {"n", 1},
+                         {"rate", 0},
+                         {"soften", 0},
+                         {"heat", 0}}));
   for (const auto &m : models) {
     auto psi = [&](const Mat3 &Fx) {
       Point p(*m);
@@ -389,12 +395,18 @@ TEST(MaterialJ2, UniaxialYieldHardeningAndUnloading)
   const double Ep = E * H / (E + H);
   auto m = make("j2", kTaylor);
   Point p(*m);
+  // the same path in oblique axes must give the rotated stress (double eigenvalue of be)
+  Point ob(*m);
+  const Mat3 Q = rotation(1.1, {1, 1, -2});
+  double worst_oblique = 0;
   const int nload = 200;
   const double eps_max = 0.05, ey = s0 / E;
   double tau_a = 0, eps_a = 0;
   for (int k = 1; k <= nload; ++k) {
     const double eps = eps_max * k / nload;
     const double lt = uniaxial_step(p, std::exp(eps), 1e-6, s0);
+    ob.step(Q * diag(std::exp(eps), lt, lt) * Q.transpose());
+    worst_oblique = std::max(worst_oblique, rel_diff(ob.cauchy(), Q * p.cauchy() * Q.transpose()));
     const double tau = p.kirchhoff()(0, 0);
     const double tau_exact = eps <= ey ? E * eps : s0 + Ep * (eps - ey);
     ASSERT_NEAR(tau, tau_exact, 1e-10 * s0) << "eps " << eps;
@@ -403,6 +415,9 @@ TEST(MaterialJ2, UniaxialYieldHardeningAndUnloading)
     EXPECT_NEAR(p.sigma[0], tau / (std::exp(eps) * lt * lt), 1e-10 * s0);
     if (k == nload / 4) tau_a = tau, eps_a = eps;
   }
+  // each increment carries ~1e-16 of strain rounding; 200 of them on 2G / sigma0 ~ 200
+  EXPECT_LT(worst_oblique, 1e-10);
+  EXPECT_NEAR(ob.mp.eps_p, p.mp.eps_p, 1e-14);
   // hardening slope over the plastic range
   const double slope = (p.kirchhoff()(0, 0) - tau_a) / (eps_max - eps_a);
   EXPECT_NEAR(slope / Ep, 1.0, 1e-8);
@@ -457,7 +472,7 @@ TEST(MaterialJ2, PureShearYieldsAtSigma0OverSqrt3)
       const double g = 5 * gy * k / 100;
       p.step(Q * diag(std::exp(g), std::exp(-g), 1) * Q.transpose());
       const Mat3 t = Q.transpose() * p.kirchhoff() * Q;    // principal frame of the stretch
-      const double shear = p.kirchhoff()(0, 1);           // tau_xy in the turned axes
+      const double shear = p.kirchhoff()(0, 1);            // tau_xy in the turned axes
       // input rounding of F alone gives ~ G * 1e-16 of stress noise
       EXPECT_NEAR(p.kirchhoff()(0, 0), 0.0, 1e-12 * s0);
       EXPECT_NEAR(shear, 0.5 * (t(0, 0) - t(1, 1)), 1e-12 * s0);
@@ -507,11 +522,23 @@ TEST(MaterialJ2, RigidRotationOfPlasticState)
   Mat3 D;
   D << 1.0, 0.4, 0.1, 0.2, -0.3, 0.5, 0.0, 0.1, -0.2;
   const Eigen::Vector3d axis(1, 2, 3);
-  for (std::size_t im = 0; im < models.size(); ++im) {
+  const Mat3 Q = rotation(0.7, {3, -1, 2});
+  // pre-strains: general, and uniaxial in oblique axes (be has a double eigenvalue, where a
+  // closed-form 3x3 eigensolver loses half its digits)
+  const std::function<Mat3(double)> prestrain[2] = {
+      [&](double s) -> Mat3 {
+        return Mat3::Identity() + 0.03 * D * s;
+      },
+      [&](double s) -> Mat3 {
+        const double l = 1 + 0.03 * s;
+        return Q * diag(l, 1 / std::sqrt(l), 1 / std::sqrt(l)) * Q.transpose();
+      }};
+  for (std::size_t icase = 0; icase < 2 * models.size(); ++icase) {
+    const std::size_t im = icase / 2;
     const Material &m = *models[im];
     const bool relaxes = (im == 2);
     Point p(m);
-    for (int k = 1; k <= 30; ++k) p.step(Mat3::Identity() + 0.03 * D * k / 30.0, 1e-6);
+    for (int k = 1; k <= 30; ++k) p.step(prestrain[icase % 2](k / 30.0), 1e-6);
     const Mat3 F0 = p.F, s0 = p.cauchy();
     const double ep0 = p.mp.eps_p, T0 = p.mp.temperature, psi0 = p.psi;
     ASSERT_GT(ep0, 0.01) << m.name();
@@ -552,7 +579,7 @@ namespace {
 double steady_shear_flow_stress(const Material &m, double rate)
 {
   Point p(m);
-  const double dg = 1e-4;                        // shear log strain per step
+  const double dg = 1e-4;                              // shear log strain per step
   const double dt = dg * 2 / std::sqrt(3.0) / rate;    // eps_eq rate = (2/sqrt3) dg/dt
   for (int k = 1; k <= 300; ++k) {
     const double g = dg * k;
@@ -601,8 +628,8 @@ TEST(MaterialJohnsonCook, FlowStressIsTheLawAtTheUpdatedState)
       wp += p.dwp;
       if (p.mp.eps_p > 0 && p.dwp > 0) {
         ++nplastic;
-        const double s = jc_flow_stress(p.mp.eps_p, p.mp.eps_p_rate, p.mp.temperature,
-                                        rate_mode, true);
+        const double s =
+            jc_flow_stress(p.mp.eps_p, p.mp.eps_p_rate, p.mp.temperature, rate_mode, true);
         ASSERT_NEAR(von_mises(p.kirchhoff()) / s, 1.0, 1e-12) << k;
       }
     }
@@ -648,7 +675,7 @@ AdiabaticRun adiabatic_run(bool soften, int nsteps)
     const double ep_old = p.mp.eps_p;
     uniaxial_step(p, std::exp(0.3 * k / nsteps), 1e-6, kA);
     const double s = jc_flow_stress(p.mp.eps_p, 0, p.mp.temperature, 0, soften);
-    if (p.mp.eps_p > 0) EXPECT_NEAR(von_mises(p.kirchhoff()) / s, 1.0, 1e-12);
+    if (p.mp.eps_p > 0) { EXPECT_NEAR(von_mises(p.kirchhoff()) / s, 1.0, 1e-12); }
     dep_max = std::max(dep_max, p.mp.eps_p - ep_old);
   }
   const double s_last = von_mises(p.kirchhoff());
@@ -697,10 +724,11 @@ TEST(MaterialJohnsonCook, SofteningWithoutHeating)
       EXPECT_EQ(p.mp.temperature, T);
     }
     const double s = jc_flow_stress(p.mp.eps_p, 0, T, 0, true);
-    if (T >= kTm)
+    if (T >= kTm) {
       EXPECT_LT(von_mises(p.kirchhoff()), 1e-6 * kA) << T;
-    else
+    } else {
       EXPECT_NEAR(von_mises(p.kirchhoff()) / s, 1.0, 1e-12) << T;
+    }
   }
 }
 
@@ -849,7 +877,8 @@ TEST(Material, FactoryRejectsBadInput)
       {"johnson_cook", jc_no_rho, "'rho'"},
       {"johnson_cook", without(jc_params(1, 1, 1), "Cp"), "'Cp'"},
       {"johnson_cook", with(jc_params(1, 1, 1), "chi", 1.5), "'chi'"},
-      {"johnson_cook", [&] {
+      {"johnson_cook",
+       [&] {
          Params q = jc_params(1, 1, 1);
          q.emplace_back("sigma0", 1.0);
          return q;
@@ -865,8 +894,14 @@ TEST(Material, FactoryRejectsBadInput)
   // options that are off do not need their parameters
   std::string err;
   EXPECT_NE(GSPH::create_material("johnson_cook",
-                                  {{"E", kEal}, {"nu", kNual}, {"A", kA}, {"B", kB}, {"n", kN},
-                                   {"rate", 0}, {"soften", 0}, {"heat", 0}},
+                                  {{"E", kEal},
+                                   {"nu", kNual},
+                                   {"A", kA},
+                                   {"B", kB},
+                                   {"n", kN},
+                                   {"rate", 0},
+                                   {"soften", 0},
+                                   {"heat", 0}},
                                   err),
             nullptr)
       << err;

@@ -102,7 +102,7 @@ Sums reproduction(const Cloud &c, const double p[3], int &status, double *rcond 
       s.g0[a] += dN[j][a];
       for (int b = 0; b < c.dim; ++b) s.g1[a][b] += c.x[j][a] * dN[j][b];
     }
-    if (c.dim == 2) EXPECT_EQ(dN[j][2], 0.0);
+    if (c.dim == 2) { EXPECT_EQ(dN[j][2], 0.0); }
   }
   return s;
 }

@@ -127,8 +127,9 @@ void expect_linear_consistency(const Cloud &c, const BMatrix &B)
       for (int b = 0; b < c.dim; ++b)
         EXPECT_NEAR(s1[a][b], a == b ? 1.0 : 0.0, tol) << "particle " << i << " " << a << b;
     }
-    if (c.dim == 2)
+    if (c.dim == 2) {
       for (int j = 0; j < c.size(); ++j) EXPECT_EQ(B[i][j][2], 0.0);
+    }
   }
 }
 
@@ -221,7 +222,7 @@ TEST(Voronoi, InteriorLatticeCellIsExactCube)
       ++seen[axis][side];
       EXPECT_NEAR(std::fabs(f.na[axis]), std::pow(DX, dim - 1), 1e-15);
       for (int a = 0; a < 3; ++a) {
-        if (a != axis) EXPECT_NEAR(f.na[a], 0.0, 1e-17);
+        if (a != axis) { EXPECT_NEAR(f.na[a], 0.0, 1e-17); }
         const double off = a == axis ? (side ? 0.5 : -0.5) * DX : 0.0;
         EXPECT_NEAR(f.c[a], c.x[i][a] + off, 1e-15);
       }
@@ -512,7 +513,7 @@ TEST(SCNI, UniformStressEquilibrium)
           total[a] += f[a];
           fmax = std::max(fmax, std::fabs(f[a]));
           // lattice: R = 2.2 DX misses the boundary from depth 2 (2.5 DX away)
-          if (perturb == 0.0 && c.depth(j) >= 2) EXPECT_NEAR(f[a], 0.0, tol) << "node " << j;
+          if (perturb == 0.0 && c.depth(j) >= 2) { EXPECT_NEAR(f[a], 0.0, tol) << "node " << j; }
         }
       }
       EXPECT_GT(fmax, 1e-3 * std::pow(DX, dim - 1));    // surface nodes carry the traction

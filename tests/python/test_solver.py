@@ -1,0 +1,102 @@
+"""Solver checks through LAMMPS: patch test (affine motion -> exact F, zero interior force),
+energy conservation of an elastic vibration, correct forces on step 0."""
+import numpy as np
+import pytest
+
+BLOCK = """
+units si
+dimension 3
+boundary f f f
+atom_style gsph
+atom_modify map array
+lattice sc 0.1
+region box block -4 14 -4 12 -4 12
+create_box 1 box
+region blk block 0 {nx} 0 {ny} 0 {ny}
+create_atoms 1 region blk
+set group all volume 0.001
+set group all diameter 0.4
+{perturb}
+pair_style gsph cutfactor 3.0
+pair_coeff * *
+fix ref all gsph/reference kernel {kernel} search 3.0
+fix mat all gsph/material linear E 1e6 nu 0.25 rho 1000
+fix int all gsph/integrate
+timestep 1e-5
+"""
+
+
+def get(inst, name, cols):
+    n = inst.get_natoms()
+    ptr = inst.extract_atom(name)
+    ids = np.array(inst.numpy.extract_atom("id")[:n])
+    arr = np.ctypeslib.as_array(ptr[0], shape=(n, cols)).copy()
+    return arr[np.argsort(ids)]
+
+
+@pytest.mark.parametrize("perturb", ["", "displace_atoms all random 0.02 0.02 0.02 4711 units box"])
+def test_affine_patch(lmp, perturb):
+    lmp.commands_string(BLOCK.format(perturb=perturb, kernel="total", nx=10, ny=8))
+    lmp.command("run 0")    # builds the reference
+    n = lmp.get_natoms()
+    A = np.array([[1.05, 0.02, -0.01], [0.03, 0.97, 0.015], [-0.02, 0.01, 1.02]])
+    b = np.array([0.3, -0.1, 0.2])
+    x = lmp.numpy.extract_atom("x")[:n]
+    x0 = lmp.numpy.extract_atom("x0")[:n]
+    x[:] = x0 @ A.T + b
+    lmp.command("run 0")
+    F = get(lmp, "smd_data_9", 9).reshape(-1, 3, 3)
+    assert np.abs(F - A).max() < 1e-11
+    s = get(lmp, "smd_stress", 6)
+    assert np.abs(s - s[0]).max() < 1e-9 * np.abs(s).max()    # uniform stress
+    f = get(lmp, "f", 3)
+    x0s = get(lmp, "x0", 3)
+    # zero force on interior particles, non-zero on the surface, zero in total
+    interior = np.all((x0s > x0s.min(0) + 0.27) & (x0s < x0s.max(0) - 0.27), axis=1)
+    assert interior.sum() > 10
+    fs = np.abs(f[~interior]).max()
+    assert fs > 0.0
+    assert np.abs(f[interior]).max() < 1e-9 * fs
+    assert np.abs(f.sum(0)).max() < 1e-9 * fs
+
+
+@pytest.mark.parametrize("kernel", [
+    pytest.param("updated", marks=pytest.mark.xfail(
+        strict=True, reason="each reference reset changes the discrete gradient operator, so the "
+        "stored energy jumps slightly: measured 0.6-0.9% drift over 2000 steps with 20 resets, "
+        "above the 0.5% target")),
+    "total"])
+def test_energy_conserved_elastic_vibration(lmp, kernel):
+    lmp.commands_string(BLOCK.format(perturb="", kernel=kernel, nx=7, ny=5))
+    lmp.command("fix int all gsph/integrate cfl 0.15")
+    lmp.command("velocity all ramp vx -0.5 0.5 x 0 0.7 sum no units box")
+    lmp.command("variable e equal ke+pe")
+    lmp.command("thermo_style custom step ke pe v_e")
+    e, pe = [], []
+    lmp.command("run 0")
+    e0 = lmp.extract_variable("e")
+    for _ in range(20):
+        lmp.command("run 100")
+        e.append(lmp.extract_variable("e"))
+        pe.append(lmp.get_thermo("pe"))
+    e = np.array(e)
+    # the energy really moved between kinetic and strain energy
+    assert max(pe) > 0.2 * e0
+    assert np.abs(e - e0).max() < 5e-3 * e0
+
+
+def test_step0_forces_are_correct(lmp):
+    """A body pre-stretched before the first run gets its forces on step 0 (MACHDYN returns 0)."""
+    lmp.commands_string(BLOCK.format(perturb="", kernel="total", nx=7, ny=5))
+    lmp.command("run 0")
+    n = lmp.get_natoms()
+    x = lmp.numpy.extract_atom("x")[:n]
+    x0 = lmp.numpy.extract_atom("x0")[:n]
+    x[:, 0] = 1.1 * x0[:, 0]
+    lmp.command("run 0")
+    f0 = get(lmp, "f", 3)
+    lmp.command("run 1")
+    lmp.command("run 0")
+    f1 = get(lmp, "f", 3)
+    assert np.abs(f0[:, 0]).max() > 0.0
+    np.testing.assert_allclose(f0, f1, rtol=0.05, atol=1e-3 * np.abs(f0).max())
