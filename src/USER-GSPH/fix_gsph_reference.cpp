@@ -146,7 +146,7 @@ void FixGSPHReference::init()
 
   double rmax = 0.0, rone = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) rone = MAX(rone, atom->radius[i]);
+    if (atom->mask[i] & groupbit) rone = MAX(rone, r0[i] > 0.0 ? r0[i] : atom->radius[i]);
   MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
   cutlist = listfactor * rmax;
   // a grown support must still leave room for the cell within the candidate radius

@@ -297,8 +297,11 @@ void PairGSPH::init_style()
                  n);
   }
 
+  // cutoffs from the initial support radii, so that a restart (with supports grown by
+  // fix gsph/reference) sets up the same ghost region as the uninterrupted run
   double rone = 0.0;
-  for (int i = 0; i < atom->nlocal; i++) rone = MAX(rone, atom->radius[i]);
+  for (int i = 0; i < atom->nlocal; i++)
+    rone = MAX(rone, ref->r0[i] > 0.0 ? ref->r0[i] : atom->radius[i]);
   MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
   if (rmax <= 0.0) error->all(FLERR, "Pair gsph: all support radii are zero: set the radius");
   cut_global = cutfactor * rmax;
