@@ -9,11 +9,15 @@ STRAIN_END = 0.92
 NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the spacing that the
                       # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
-VARIANTS = ("updated", "total", "eulerian", "nodal", "tlsph", "ulsph")
+STABILIZE = 0.3
+VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-unstab",
+            "eulerian-unstab", "nodal-unstab", "tlsph", "ulsph")
 
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
-          support=2.0, cfl=0.3, every=100):
+          support=None, cfl=0.3, every=100):
+    import os
+    support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
     dx = L / n
     pts = lattice_2d(n, n, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
@@ -69,8 +73,13 @@ run 10000000
 """
     else:
         write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
-        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant, "updated")
-        integ = "nodal" if variant == "nodal" else "scni"
+        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
+        # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
+        unstab = variant.endswith("-unstab")
+        stab = "" if unstab else f" stabilize {STABILIZE}"
+        shape = "" if unstab else " shape yes"
+        variant_base = variant.replace("-unstab", "")
+        integ = "nodal" if variant.startswith("nodal") else "scni"
         script = f"""# billet with GSPH (variant {variant}, {arrangement})
 units si
 dimension 2
@@ -80,9 +89,9 @@ atom_modify map array
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data billet.data
-pair_style gsph cutfactor 3.0
+pair_style gsph cutfactor 3.0{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 3.0
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 3.0{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix bot all gsph/wall y lo 0.0 vel {v} stick

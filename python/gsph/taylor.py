@@ -10,7 +10,8 @@ T_END = 80e-6
 REFERENCE = {"final_length_mm": (21.42, 21.22, 21.64), "foot_radius_mm": (7.22, 7.0, 7.3),
              "max_plastic_strain": (3.0, 2.5, 3.5)}
 RESOLUTIONS = {"coarse": 4, "medium": 6, "fine": 8, "xfine": 10}
-VARIANTS = ("updated", "adaptive", "total", "nodal", "tlsph")
+STABILIZE = 0.03
+VARIANTS = ("updated", "adaptive", "total", "nodal", "updated-unstab", "tlsph")
 
 
 def particles(resolution):
@@ -73,9 +74,14 @@ write_dump all custom final.dump id x y z c_p modify sort id
 """
     else:
         write_gsph_data(workdir / "bar.data", pts, vol, RHO * vol, R, box)
-        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant, "updated")
-        integ = "nodal" if variant == "nodal" else "scni"
-        reset = f"every {every}" if variant != "adaptive" else "every 0 adaptive 0.1"
+        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
+        # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
+        unstab = variant.endswith("-unstab")
+        stab = "" if unstab else f" stabilize {STABILIZE}"
+        shape = "" if unstab else " shape yes"
+        variant_base = variant.replace("-unstab", "")
+        integ = "nodal" if variant.startswith("nodal") else "scni"
+        reset = f"every {every}" if not variant.startswith("adaptive") else "every 0 adaptive 0.1"
         script = f"""# Taylor bar with GSPH (variant {variant})
 units si
 dimension 3
@@ -86,9 +92,9 @@ neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data bar.data
 velocity all set 0 0 {-V0} units box
-pair_style gsph cutfactor 3.0
+pair_style gsph cutfactor 3.0{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0
+fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0{shape}
 fix mat all gsph/material j2 E {E} nu {NU} sigma0 {SY} H {H} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix wall all gsph/wall z lo {zw:.9g} slip

@@ -39,7 +39,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     listfactor(1.5), rcond_min(1.0e-8), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -83,6 +83,8 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
         grow_support = 0;
       else
         error->all(FLERR, iarg + 1, "Fix gsph/reference: support must be grow or fixed, not {}", val);
+    } else if (kw == "shape") {
+      store_shape = utils::logical(FLERR, val, false, lmp) ? 1 : 0;
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -124,6 +126,7 @@ FixGSPHReference::~FixGSPHReference()
   memory->destroy(facc);
   memory->destroy(wvol);
   memory->destroy(r0);
+  memory->destroy(nshape);
   memory->destroy(pindex);
   delete work;
 }
@@ -150,7 +153,7 @@ void FixGSPHReference::init()
   MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
   cutlist = listfactor * rmax;
   // a grown support must still leave room for the cell within the candidate radius
-  rcap = 0.6 * cutlist;
+  rcap = 0.5 * cutlist;
   if (cutlist > force->pair->cutforce)
     error->all(FLERR,
                "Fix gsph/reference: search radius {} exceeds the pair cutoff {}; raise pair_style "
@@ -261,6 +264,14 @@ void FixGSPHReference::reset_reference()
       error->one(FLERR, "Fix gsph/reference: atom {} has det(F) = {} at the reference reset",
                  atom->tag[i], J);
     vfrac[i] *= J;
+    // carry the non-affine nodal deviation over the reset, so the pair stabilization keeps
+    // restoring spurious patterns that formed before it (the new reference would hide them)
+    if (store_shape) {
+      double **x = atom->x;
+      const int *jp = pindex[i];
+      for (int k = 0; k < npartner[i]; k++)
+        for (int a = 0; a < 3; a++) dacc[i][a] -= nshape[i][k] * (x[jp[k]][a] - x[i][a]);
+    }
     // the kernel support follows the largest stretch, so stretched regions keep enough
     // neighbours for a well-conditioned linear MLS fit
     if (grow_support) {
@@ -305,7 +316,7 @@ void FixGSPHReference::build()
   neighbor->build_one(list);
 
   // candidates of atom i: i itself first, then its neighbours within the search radius
-  std::vector<double> cx, cvol, cR;
+  std::vector<double> cx, cvol, cR, Nbuf, pn;
   GSPH::VoronoiCell cellbuf;
   work->rcond_min = rcond_min;
   std::vector<int> cidx;
@@ -408,11 +419,22 @@ void FixGSPHReference::build()
       error->one(FLERR, "Fix gsph/reference: shape functions of atom {} failed (code {})", tag[i],
                  status);
     wvol[i] = wi;
+    if (store_shape) {
+      Nbuf.assign(n, 0.0);
+      double rc = 0.0;
+      const int st = GSPH::mls_shape(dim, origin, nodes, radius[i], Nbuf.data(), nullptr, &rc,
+                                     rcond_min);
+      if (st != GSPH::MLS_OK)
+        error->one(FLERR, "Fix gsph/reference: MLS shape functions at atom {} failed (code {})",
+                   tag[i], st);
+    }
     for (int c = 0; c < n; c++) {
       const double *b = &B[3 * c];
-      if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0) continue;
+      const double nv = store_shape ? Nbuf[c] : 0.0;
+      if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0 && nv == 0.0) continue;
       pj.push_back(cidx[c]);
       pb.insert(pb.end(), b, b + 3);
+      if (store_shape) pn.push_back(nv);
       off[i + 1]++;
     }
   }
@@ -431,6 +453,7 @@ void FixGSPHReference::build()
       partner[i][k] = tag[j];
       pindex[i][k] = j;
       for (int c = 0; c < 3; c++) bgrad[i][3 * k + c] = pb[3 * (off[i] + k) + c];
+      if (store_shape) nshape[i][k] = pn[off[i] + k];
     }
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
@@ -477,6 +500,8 @@ void FixGSPHReference::grow_partners(int newmax)
   tagint **p2 = nullptr;
   double **b2 = nullptr;
   int **i2 = nullptr;
+  double **n2 = nullptr;
+  if (store_shape) memory->create(n2, nmax, newmax, "gsph/reference:nshape");
   memory->create(p2, nmax, newmax, "gsph/reference:partner");
   memory->create(b2, nmax, 3 * newmax, "gsph/reference:bgrad");
   memory->create(i2, nmax, newmax, "gsph/reference:pindex");
@@ -488,8 +513,11 @@ void FixGSPHReference::grow_partners(int newmax)
         i2[i][k] = pindex[i][k];
       }
       memcpy(b2[i], bgrad[i], 3 * np * sizeof(double));
+      if (store_shape && nshape) memcpy(n2[i], nshape[i], np * sizeof(double));
     }
   }
+  memory->destroy(nshape);
+  nshape = n2;
   memory->destroy(partner);
   memory->destroy(bgrad);
   memory->destroy(pindex);
@@ -497,7 +525,7 @@ void FixGSPHReference::grow_partners(int newmax)
   bgrad = b2;
   pindex = i2;
   maxpartner = newmax;
-  maxexchange = 3 + 4 * maxpartner + NF;
+  maxexchange = 3 + (4 + store_shape) * maxpartner + NF + 3 * store_shape;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -508,6 +536,10 @@ void FixGSPHReference::grow_arrays(int nmax)
   memory->grow(partner, nmax, maxpartner, "gsph/reference:partner");
   memory->grow(bgrad, nmax, 3 * maxpartner, "gsph/reference:bgrad");
   memory->grow(pindex, nmax, maxpartner, "gsph/reference:pindex");
+  if (store_shape) {
+    memory->grow(nshape, nmax, maxpartner, "gsph/reference:nshape");
+    memory->grow(dacc, nmax, 3, "gsph/reference:dacc");
+  }
   memory->grow(facc, nmax, NF, "gsph/reference:facc");
   memory->grow(wvol, nmax, "gsph/reference:wvol");
   memory->grow(r0, nmax, "gsph/reference:r0");
@@ -525,6 +557,10 @@ void FixGSPHReference::copy_arrays(int i, int j, int)
     pindex[j][k] = pindex[i][k];
   }
   memcpy(bgrad[j], bgrad[i], 3 * np * sizeof(double));
+  if (store_shape) {
+    memcpy(nshape[j], nshape[i], np * sizeof(double));
+    memcpy(dacc[j], dacc[i], 3 * sizeof(double));
+  }
   memcpy(facc[j], facc[i], NF * sizeof(double));
   wvol[j] = wvol[i];
   r0[j] = r0[i];
@@ -537,6 +573,7 @@ void FixGSPHReference::set_arrays(int i)
   npartner[i] = 0;
   for (int k = 0; k < NF; k++) facc[i][k] = (k % 4 == 0) ? 1.0 : 0.0;
   wvol[i] = 0.0;
+  if (store_shape) dacc[i][0] = dacc[i][1] = dacc[i][2] = 0.0;
   r0[i] = -1.0;    // taken from the radius at the first build
 }
 
@@ -549,6 +586,10 @@ int FixGSPHReference::pack_exchange(int i, double *buf)
   buf[m++] = ubuf(np).d;
   for (int k = 0; k < np; k++) buf[m++] = ubuf(partner[i][k]).d;
   for (int k = 0; k < 3 * np; k++) buf[m++] = bgrad[i][k];
+  if (store_shape) {
+    for (int k = 0; k < np; k++) buf[m++] = nshape[i][k];
+    for (int k = 0; k < 3; k++) buf[m++] = dacc[i][k];
+  }
   for (int k = 0; k < NF; k++) buf[m++] = facc[i][k];
   buf[m++] = wvol[i];
   buf[m++] = r0[i];
@@ -565,6 +606,10 @@ int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
   npartner[nlocal] = np;
   for (int k = 0; k < np; k++) partner[nlocal][k] = static_cast<tagint>(ubuf(buf[m++]).i);
   for (int k = 0; k < 3 * np; k++) bgrad[nlocal][k] = buf[m++];
+  if (store_shape) {
+    for (int k = 0; k < np; k++) nshape[nlocal][k] = buf[m++];
+    for (int k = 0; k < 3; k++) dacc[nlocal][k] = buf[m++];
+  }
   for (int k = 0; k < NF; k++) facc[nlocal][k] = buf[m++];
   wvol[nlocal] = buf[m++];
   r0[nlocal] = buf[m++];
@@ -594,14 +639,14 @@ void FixGSPHReference::unpack_restart(int nlocal, int nth)
 
 int FixGSPHReference::size_restart(int i)
 {
-  return 4 + 4 * npartner[i] + NF;
+  return 4 + (4 + store_shape) * npartner[i] + NF + 3 * store_shape;
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGSPHReference::maxsize_restart()
 {
-  return 4 + 4 * maxpartner + NF;
+  return 4 + (4 + store_shape) * maxpartner + NF + 3 * store_shape;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -84,6 +84,9 @@ class FixGSPHReference : public Fix {
   double cutlist, rcap;
   double *r0;          // initial support radius of the atom
   int grow_support;
+  int store_shape;     // keep N_J(X_I) per partner (for pair stabilization)
+  double **nshape;
+  double **dacc;       // non-affine deviation carried over resets (stabilization)
   GSPH::SmoothingWork *work;
 
   void reset_reference();

@@ -48,7 +48,7 @@ inline void mul3(const double *A, const double *B, double *C)
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
     Pair(lmp), cutfactor(2.0), stab(0.0), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
-    wplastic(0.0), jmin(1.0), maxdev_local(0.0)
+    wplastic(0.0), jmin(1.0), maxdev_local(0.0), eng_stab(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -146,7 +146,8 @@ void PairGSPH::compute(int eflag, int vflag)
       fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
       fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
     }
-    if (stab > 0.0) stabilize(i, Fr, mat->model->shear_modulus());
+    if (stab > 0.0)
+      stabilize(i, mat->model->bulk_modulus() + 4.0 / 3.0 * mat->model->shear_modulus());
 
     // bookkeeping: density, energies, stable step, distortion since the reset
     const double vcur = Jr * vfrac[i];
@@ -166,6 +167,8 @@ void PairGSPH::compute(int eflag, int vflag)
     maxdev = MAX(maxdev, dev);
   }
 
+  if (eflag_global) eng_vdwl += eng_stab;
+  eng_stab = 0.0;
   dt_stable = dtmin;
   jmin = jlo;
   wplastic += wp;
@@ -176,42 +179,35 @@ void PairGSPH::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
-   optional pair stabilization (opt-in): penalise the part of each partner's relative
-   displacement that F_rel does not explain, e = (x_J - x_I) - F_rel (X_J - X_I); this
-   damps the near-zero-energy modes SCNI admits on regular particle arrangements
-   (cf. Puso et al. 2008) and is zero for any affine motion, so consistency is kept
+   optional stabilization (opt-in, pair_style gsph stabilize alpha): penalise the distance of
+   each particle from the MLS approximant at its reference position,
+   d_I = x_I - sum_J N_J(X_I) x_J. Non-interpolating MLS with lumped masses admits nodal
+   patterns the approximant does not see (near-zero strain energy, full kinetic energy); d_I
+   measures exactly those and vanishes for any affine motion (linear consistency).
+   W = alpha/2 sum_I k_I |d_I|^2, k_I = M w_I / V_I^(2/d), M = K + 4/3 G.
 ------------------------------------------------------------------------- */
 
-void PairGSPH::stabilize(int i, const double *Fr, double shear)
+void PairGSPH::stabilize(int i, double modulus)
 {
-  double **x = atom->x, **x0 = atom->x0, **f = atom->f;
+  double **x = atom->x, **f = atom->f;
   const int np = ref->npartner[i];
   const int *jp = ref->pindex[i];
-  const double R = atom->radius[i];
-  double wsum = 0.0;
+  const double *nv = ref->nshape[i];
+  const double *da = ref->dacc[i];
+  double d[3] = {da[0], da[1], da[2]};
   for (int k = 0; k < np; k++) {
-    const int j = jp[k];
-    if (j == i) continue;
-    const double d0 = x0[j][0] - x0[i][0], d1 = x0[j][1] - x0[i][1], d2 = x0[j][2] - x0[i][2];
-    const double r = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-    if (r < R) wsum += GSPH::kernel_w(r / R);
+    const double *xj = x[jp[k]];
+    for (int a = 0; a < 3; a++) d[a] -= nv[k] * (xj[a] - x[i][a]);
   }
-  if (wsum <= 0.0) return;
-  const double c0 = stab * 2.0 * shear * ref->wvol[i] / wsum;
+  const double vol = atom->vfrac[i];
+  const double kk = stab * modulus * ref->wvol[i] / std::pow(vol, 2.0 / domain->dimension);
+  for (int a = 0; a < 3; a++) f[i][a] -= kk * d[a];
   for (int k = 0; k < np; k++) {
-    const int j = jp[k];
-    if (j == i) continue;
-    const double X[3] = {x0[j][0] - x0[i][0], x0[j][1] - x0[i][1], x0[j][2] - x0[i][2]};
-    const double r2 = X[0] * X[0] + X[1] * X[1] + X[2] * X[2];
-    const double r = std::sqrt(r2);
-    if (r >= R) continue;
-    const double c = c0 * GSPH::kernel_w(r / R) / r2;
-    for (int a = 0; a < 3; a++) {
-      const double e = (x[j][a] - x[i][a]) - (Fr[3 * a] * X[0] + Fr[3 * a + 1] * X[1] + Fr[3 * a + 2] * X[2]);
-      f[i][a] += c * e;
-      f[j][a] -= c * e;
-    }
+    double *fj = f[jp[k]];
+    const double c = kk * nv[k];
+    for (int a = 0; a < 3; a++) fj[a] += c * d[a];
   }
+  if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -282,6 +278,9 @@ void PairGSPH::init_style()
   for (auto *ifix : modify->get_fix_by_style("^gsph/material$"))
     materials.push_back(dynamic_cast<FixGSPHMaterial *>(ifix));
   if (materials.empty()) error->all(FLERR, "Pair gsph requires at least one fix gsph/material");
+  if (stab > 0.0 && !ref->store_shape)
+    error->all(FLERR, "Pair gsph stabilize needs the shape values: add 'shape yes' to fix "
+               "gsph/reference");
 
   // every particle with shape data needs exactly one material: fail at setup, not mid-run
   const int *mask = atom->mask;

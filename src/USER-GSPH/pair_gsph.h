@@ -45,10 +45,10 @@ class PairGSPH : public Pair {
   double cutfactor, stab, cut_global, rmax;
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
-  double dt_stable, wplastic, jmin, maxdev_local;
+  double dt_stable, wplastic, jmin, maxdev_local, eng_stab;
 
   void allocate();
-  void stabilize(int, const double *, double);
+  void stabilize(int, double);
 };
 
 }    // namespace LAMMPS_NS

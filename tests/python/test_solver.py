@@ -34,9 +34,14 @@ def get(inst, name, cols):
     return arr[np.argsort(ids)]
 
 
+@pytest.mark.parametrize("stab", [False, True])
 @pytest.mark.parametrize("perturb", ["", "displace_atoms all random 0.02 0.02 0.02 4711 units box"])
-def test_affine_patch(lmp, perturb):
-    lmp.commands_string(BLOCK.format(perturb=perturb, kernel="total", nx=10, ny=8))
+def test_affine_patch(lmp, perturb, stab):
+    script = BLOCK.format(perturb=perturb, kernel="total", nx=10, ny=8)
+    if stab:    # the stabilization must not disturb affine motion (linear consistency)
+        script = script.replace("cutfactor 3.0", "cutfactor 3.0 stabilize 0.3")
+        script = script.replace("search 3.0", "search 3.0 shape yes")
+    lmp.commands_string(script)
     lmp.command("run 0")    # builds the reference
     n = lmp.get_natoms()
     A = np.array([[1.05, 0.02, -0.01], [0.03, 0.97, 0.015], [-0.02, 0.01, 1.02]])
@@ -100,3 +105,68 @@ def test_step0_forces_are_correct(lmp):
     f1 = get(lmp, "f", 3)
     assert np.abs(f0[:, 0]).max() > 0.0
     np.testing.assert_allclose(f0, f1, rtol=0.05, atol=1e-3 * np.abs(f0).max())
+
+
+EIG = """
+units si
+dimension 2
+boundary f f p
+atom_style gsph
+atom_modify map array sort 0 0.0
+lattice sq 1.0
+region box block -5 15 -5 15 -0.5 0.5
+create_box 1 box
+region blk block 0 {m} 0 {m} -0.5 0.5
+create_atoms 1 region blk
+set group all volume 1.0
+set group all diameter 4.0
+pair_style gsph cutfactor 3.0 {stab}
+pair_coeff * *
+fix ref all gsph/reference kernel total search 3.0 {shape}
+fix mat all gsph/material linear E 1.0 nu 0.3 rho 1
+fix int all gsph/integrate
+run 0
+"""
+
+
+def lowest_modes(inst, count=6):
+    """Lowest non-rigid eigenvalues of the (symmetrised) stiffness, by central differences."""
+    n = inst.get_natoms()
+    x = inst.numpy.extract_atom("x")
+    x0 = x[:n].copy()
+    K = np.zeros((2 * n, 2 * n))
+    h = 1e-6
+    for k in range(2 * n):
+        i, c = divmod(k, 2)
+        cols = []
+        for sgn in (1, -1):
+            x[:n] = x0
+            x[i, c] += sgn * h
+            inst.command("run 0")
+            cols.append(inst.numpy.extract_atom("f")[:n, :2].copy().ravel())
+        K[:, k] = -(cols[0] - cols[1]) / (2 * h)
+    x[:n] = x0
+    w = np.linalg.eigvalsh(0.5 * (K + K.T))
+    assert np.abs(w[:3]).max() < 1e-6 * w[-1]    # exactly three rigid-body modes in 2d
+    return w[3:3 + count]
+
+
+def test_stabilization_removes_soft_modes_not_physical_ones(lmp):
+    """Regular lattice, 12x12, support 2 dx: SCNI alone has nodal patterns softer than the first
+    physical mode; the stabilization lifts them and leaves the physical mode (within 5%
+    between alpha 0.1 and 1) in place."""
+    from conftest import new_lmp
+    lmp.commands_string(EIG.format(m=11, stab="", shape=""))
+    bare = lowest_modes(lmp)
+    res = {}
+    for alpha in (0.1, 1.0):
+        inst = new_lmp()
+        try:
+            inst.commands_string(EIG.format(m=11, stab=f"stabilize {alpha}", shape="shape yes"))
+            res[alpha] = lowest_modes(inst)
+        finally:
+            inst.close()
+    # first physical mode barely depends on alpha once the soft modes are gone
+    assert abs(res[1.0][0] - res[0.1][0]) < 0.05 * res[0.1][0]
+    # without stabilization the lowest mode is several times softer: a spurious one
+    assert bare[0] < 0.2 * res[0.1][0]
