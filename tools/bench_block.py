@@ -132,8 +132,39 @@ def lmp_binary(arg):
     return exe
 
 
+LIB_DIR = None    # set by --snapshot: a private copy of liblammps, safe from rebuilds mid-run
+
+
+def snapshot(lmp, dest):
+    """Copy lmp and the liblammps it loads into dest, so a rebuild during the benchmark does
+    not mix two builds; returns the copied lmp and the sha256 of the library."""
+    import hashlib
+    dest.mkdir(parents=True, exist_ok=True)
+    ldd = subprocess.run(["ldd", lmp], capture_output=True, text=True).stdout
+    m = re.search(r"(liblammps\S*) => (\S+)", ldd)
+    if not m:
+        sys.exit(f"cannot find liblammps of {lmp} in ldd output")
+    shutil.copy2(m.group(2), dest / m.group(1))
+    shutil.copy2(lmp, dest / "lmp")
+    sha = hashlib.sha256((dest / m.group(1)).read_bytes()).hexdigest()
+    return str(dest / "lmp"), sha
+
+
+def git_state():
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                             text=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.strip()
+        return rev + (" + uncommitted changes in src/" if dirty else "")
+    except OSError:
+        return "unknown"
+
+
 def mpi_env():
     env = dict(os.environ)
+    if LIB_DIR:
+        env["LD_LIBRARY_PATH"] = LIB_DIR + os.pathsep + env.get("LD_LIBRARY_PATH", "")
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
@@ -209,7 +240,7 @@ def perf_report(workdir):
         for ln in rep.stdout.splitlines():
             m = re.match(r"^\s+(\d+\.\d+)%\s+\[\.\]\s+(.*)$", ln)
             if m:
-                top.append((float(m.group(1)), m.group(2).strip()[:90]))
+                top.append((float(m.group(1)), m.group(2).strip()[:90].strip()))
         return top[:15]
     except Exception as exc:    # perf missing or not permitted
         return [(0.0, f"perf report failed: {exc}")]
@@ -302,8 +333,11 @@ def fmt(v, f="{:.3g}"):
 
 def markdown(data):
     L = []
-    L.append(f"Machine: {data['machine']}; {data['date']}; lmp `{data['lmp']}`. "
-             f"Shared, noisy machine (2 cores, other work running): expect ±10–20 %.\n")
+    la = lambda v: "/".join(f"{x:.1f}" for x in v)
+    L.append(f"Machine: {data['machine']}; {data['date']}; git {data['git']}; load average "
+             f"{la(data['loadavg_start'])} at the start, {la(data['loadavg_end'])} at the end "
+             f"(1/5/15 min). Shared, noisy machine (2 cores, other work running): single runs, "
+             f"expect ±10–20 %, more for np 2.\n")
     L.append("| case | particles | np | steps | dt [s] | loop [s] | particle-steps/s | resets "
              "| reset s (% loop) | ordinary-step p-steps/s | max partners | mem LAMMPS kB/p "
              "| mem RSS kB/p |")
@@ -446,6 +480,8 @@ def main():
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2], help="rank counts (1 2)")
     ap.add_argument("--perf", action="store_true", help="perf record the serial gsph runs")
     ap.add_argument("--lmp", help="lmp binary (default $GSPH_LMP or build/lmp)")
+    ap.add_argument("--snapshot", action="store_true",
+                    help="run a private copy of lmp + liblammps (immune to rebuilds mid-run)")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     ap.add_argument("--summary", default=str(ROOT / "examples" / "benchmarks" / "bench_block.md"),
                     help="committed summary (generated block refreshed on full runs)")
@@ -460,8 +496,14 @@ def main():
     def log(msg):
         print(msg, flush=True)
 
+    global LIB_DIR
+    lib_sha = None
+    if a.snapshot:
+        lmp, lib_sha = snapshot(lmp, out / "bin")
+        LIB_DIR = str(out / "bin")
     t0 = time.perf_counter()
     data = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "lmp": lmp,
+            "liblammps_sha256": lib_sha, "git": git_state(), "loadavg_start": os.getloadavg(),
             "machine": f"{platform.node()}, {os.cpu_count()} cpus, {platform.processor() or platform.machine()}",
             "settings": {"dx": DX, "E": E, "nu": NU, "rho": RHO, "v_ramp": V_RAMP, "every": EVERY,
                          "tlsph_safety": TLSPH_SAFETY, "gsph_cfl": GSPH_CFL,
@@ -471,6 +513,7 @@ def main():
         steps = a.steps or table.get(n, 300)
         log(f"size {n}^3 = {n ** 3} particles, {steps} steps")
         data["sizes"].append(bench_size(lmp, n, steps, a.np, out / tag, a.perf, log))
+    data["loadavg_end"] = os.getloadavg()
     data["targets"] = targets(data)
     data["marginal_memory_kb_per_particle"] = marginal_memory(data)
     data["total_wall_s"] = time.perf_counter() - t0

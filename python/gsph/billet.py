@@ -35,42 +35,7 @@ variable nn equal c_h[1]
 variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
 """
     if variant in ("tlsph", "ulsph"):
-        write_smd_data(workdir / "billet.data", pts, vol, RHO * vol, R, 0.5 * dx, box)
-        if variant == "tlsph":
-            pair = (f"pair_style smd/tlsph\npair_coeff 1 1 *COMMON {RHO} {E} {NU} 0.06 0.0 10.0 1.0 "
-                    f"&\n  *STRENGTH_LINEAR *EOS_LINEAR *END\nfix integ all smd/integrate_tlsph")
-        else:
-            pair = (f"pair_style smd/ulsph *DENSITY_CONTINUITY *VELOCITY_GRADIENT *NO_GRADIENT_CORRECTION\n"
-                    f"pair_coeff 1 1 *COMMON {RHO} {E * 1/(3*(1-2*NU))} {E/(2*(1+NU))} 0.06 0.0 1.0 "
-                    f"&\n  *EOS_TAIT 7 *END\nfix integ all smd/integrate_ulsph adjust_radius 1.01 10 15")
-        script = f"""# billet with MACHDYN {variant}
-units si
-dimension 2
-boundary f f p
-atom_style smd
-atom_modify map array
-comm_modify vel yes
-newton off
-neighbor {0.5 * R:.9g} bin
-neigh_modify every 5 delay 0 check yes
-read_data billet.data
-{pair}
-fix dtfix all smd/adjust_dt {cfl / 3:.3g}
-region bot block INF INF INF {ylo + 0.01 * dx:.9g} INF INF units box
-region top block INF INF {yhi - 0.01 * dx:.9g} INF INF INF units box
-group bot region bot
-group top region top
-fix vbot bot smd/setvel 0 {v} 0
-fix vtop top smd/setvel 0 {-v} 0
-compute ftop top reduce sum fy
-compute h all gsph/health {dx:.9g}
-{common}
-fix out all print 50 "$t ${{strain}} $(c_ftop) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
-fix halt all halt 50 v_bad > 0.5 error continue
-fix hend all halt 50 v_strain > {STRAIN_END} error continue
-thermo 500
-run 10000000
-"""
+        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v)
     else:
         write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
@@ -101,6 +66,8 @@ compute h all gsph/health {dx:.9g}
 fix out all print 50 "$t ${{strain}} $(f_top[2]) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
+compute pJ all property/atom J
+{dump_commands("c_pJ")}
 thermo 500
 thermo_style custom step time ke pe v_strain f_top[2] c_h[1] c_h[2]
 run 10000000
@@ -108,6 +75,147 @@ run 10000000
     (workdir / "in.billet").write_text(script)
     return {"particles": int(pts.shape[0]), "arrangement": arrangement, "spacing": dx,
             "support_radius": R}
+
+
+# ---------------------------------------------------------------------------------------------
+# output of deformed configurations (all variants)
+
+DUMP_STRAINS = (0.25, 0.5, 0.9)
+
+
+def dump_commands(jcol, tnow="time", last_every=50):
+    """config.dump: one frame on the first step at or past each average strain of DUMP_STRAINS
+    (dump every step, skipped unless the previous step was before a target time: stateless, the
+    step just taken is estimated by the current dt, 2% slack so that a target is never missed;
+    a rare duplicate frame is harmless). last.<step>.dump: the latest state every `last_every`
+    steps (kept: one file), i.e. where a run stopped. Columns: id x y z J. The TIME item is wrong
+    for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step column."""
+    hits = [f"(({tnow})>={e * L / SPEED:.9g}&&(({tnow})-1.02*dt)<{e * L / SPEED:.9g})"
+            for e in DUMP_STRAINS]
+    fmt = "format float %.7g"
+    return f"""variable shot equal {'||'.join(hits)}
+variable noshot equal !v_shot
+dump cfg all custom 1 config.dump id x y z {jcol}
+dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
+dump last all custom {last_every} last.*.dump id x y z {jcol}
+dump_modify last maxfiles 1 sort id colname 5 J time yes {fmt}
+"""
+
+
+# ---------------------------------------------------------------------------------------------
+# MACHDYN peers (pair smd/tlsph, smd/ulsph), settings of anchors.md: linear elastic (hypoelastic,
+# strain-rate based), Q1 0.06, tlsph hourglass 10, kernel support 2.01 dx, platens are rigid
+# planes that capture (and then move, sticking) any particle reaching them.
+
+SMD_SUPPORT = 2.01
+NN_BINS = 34            # coord/atom cutoffs q_k = 0.8 * 0.92^k spacings, down to 0.05 spacing
+
+
+def _nn_affine_commands(dx, smin):
+    """Per-atom nearest neighbour / (sigma_min(F) * spacing), the clumping measure of compute
+    gsph/health, for MACHDYN particles. compute gsph/health takes F from atom smd_data_9, which
+    MACHDYN uses for something else (tlsph: the F of the last reference update, the identity
+    here; ulsph: an accumulated strain), so the nearest neighbour distance is bracketed from
+    nested coord/atom counts instead: nn_i <= q_k dx exactly when count_k(i) > 0; the estimate
+    is the smallest such q_k (an overestimate by < 8.7%). `smin` is an atom-style expression."""
+    q = [0.8 * 0.92 ** k for k in range(NN_BINS)]
+    lines = [f"compute cn{k} all coord/atom cutoff {qk * dx:.9g}" for k, qk in enumerate(q)]
+    # nested counts: nnest = q0 - sum_k (count_{k+1} > 0) (q_k - q_{k+1})
+    terms = "".join(f"-(c_cn{k + 1}>0)*{q[k] - q[k + 1]:.9g}" for k in range(NN_BINS - 1))
+    lines += [f"variable nnest atom ternary(c_cn0>0,{q[0]:.9g}{terms},1.0e3)",
+              f"variable smin atom {smin}",
+              "variable nnaffat atom ternary(v_smin>1.0e-6,v_nnest/v_smin,0.0)",
+              "compute nnaffmin all reduce min v_nnaffat"]
+    return "\n".join(lines)
+
+
+def _machdyn_script(workdir, variant, pts, dx, vol, box, v):
+    import os
+    h = SMD_SUPPORT * dx                  # kernel support h = r_i + r_j
+    # GSPH_MACHDYN_HALT=hard: stop only on the hard indicators (det F out of range, particle
+    # escape, non-finite), as anchors.md measured MACHDYN; the table still has nnaff
+    clump = "" if os.environ.get("GSPH_MACHDYN_HALT", "") == "hard" else f"(v_nnaff<{NN_TRIP})||"
+    write_smd_data(workdir / "billet.data", pts, vol, RHO * vol, 0.5 * h, 0.5 * dx, box)
+    ylo, yhi = pts[:, 1].min(), pts[:, 1].max()
+    G = E / (2 * (1 + NU))
+    K = E / (3 * (1 - 2 * NU))
+    if variant == "tlsph":
+        pair = f"""group tlsph type 1
+pair_style smd/tlsph
+pair_coeff 1 1 *COMMON {RHO} {E} {NU} 0.06 0.0 10.0 1.0 &
+  *STRENGTH_LINEAR *EOS_LINEAR *END
+fix integ all smd/integrate_tlsph
+compute E all smd/tlsph/strain
+variable cxx atom 1+2*c_E[1]
+variable cyy atom 1+2*c_E[2]
+variable cxy atom 2*c_E[4]
+variable J atom (step>0)*sqrt(abs(v_cxx*v_cyy-v_cxy*v_cxy))+(step<1)
+variable lmin atom (step>0)*(0.5*(v_cxx+v_cyy)-sqrt(0.25*(v_cxx-v_cyy)^2+v_cxy^2))+(step<1)"""
+        smin = "sqrt(ternary(v_lmin>0,v_lmin,0))"
+        ndel = "(mol<0)"          # tlsph marks a particle with det F outside 0.2-2 or no partners
+        # (its F is set on the first force call: step 0 has F = 0, J is taken as 1 there; not
+        # with ternary(step>0,...): an atom-style ternary with a constant condition returns 0)
+    else:
+        # ulsph: no F; J = current / initial volume (continuity), stretches from the strain
+        # accumulated by the pair style (sum of D dt, exact for coaxial stretching)
+        pair = f"""group ulsph type 1
+pair_style smd/ulsph *DENSITY_CONTINUITY *VELOCITY_GRADIENT *NO_GRADIENT_CORRECTION
+pair_coeff 1 1 *COMMON {RHO} {np.sqrt(K / RHO):.9g} 0.06 1.0 1.0 &
+  *EOS_LINEAR *STRENGTH_LINEAR {G:.9g} *END
+fix integ all smd/integrate_ulsph
+compute vol all smd/vol
+compute eps all smd/ulsph/strain
+variable J atom c_vol/{vol:.9g}
+variable lmin atom 0.5*(c_eps[1]+c_eps[2])-sqrt(0.25*(c_eps[1]-c_eps[2])^2+c_eps[4]^2)"""
+        smin = "exp(v_lmin)"
+        ndel = "0"
+    return f"""# billet with MACHDYN {variant} (peer; anchors.md settings)
+units si
+dimension 2
+boundary f f p
+atom_style smd
+atom_modify map array
+comm_modify vel yes
+newton off
+neighbor {0.5 * h:.9g} bin
+neigh_modify every 5 delay 0 check yes
+read_data billet.data
+{pair}
+fix dtfix all smd/adjust_dt 0.1
+# MACHDYN changes dt without update->update_time(): thermo 'time' is wrong, f_dtfix is the time
+variable t equal f_dtfix
+variable strain equal {SPEED}*f_dtfix/{L}
+# rigid platens: planes through the face rows' centres, moving at +-{v}; any particle at or
+# beyond a plane is held by it (sticking: vx = 0)
+variable yb equal {ylo + 0.01 * dx:.9g}+{v}*f_dtfix
+variable yt equal {yhi - 0.01 * dx:.9g}-{v}*f_dtfix
+region bot block INF INF INF v_yb INF INF units box
+region top block INF INF v_yt INF INF INF units box
+fix vbot all smd/setvel 0 {v} 0 region bot
+fix vtop all smd/setvel 0 {-v} 0 region top
+variable force equal 0.5*(f_vtop[2]-f_vbot[2])
+compute h all gsph/health {dx:.9g}
+{_nn_affine_commands(dx, smin)}
+compute iso all coord/atom cutoff {0.999 * h:.9g}
+variable del atom {ndel}
+variable esc atom c_iso<1
+compute nd all reduce sum v_del
+compute ne all reduce sum v_esc
+compute Jr all reduce min v_J
+compute Jx all reduce max v_J
+variable Jmin equal c_Jr
+variable Jmax equal c_Jx
+variable nnaff equal c_nnaffmin
+variable nbad equal c_h[4]+c_nd+c_ne
+variable bad equal {clump}(v_Jmin<=0)||(v_nbad>0)
+fix out all print 50 "${{t}} ${{strain}} ${{force}} $(c_h[1]) ${{Jmin}} ${{Jmax}} ${{nbad}} ${{nnaff}} $(c_nd) $(c_ne) $(ke) $(step)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff ndel nesc ke step"
+fix halt all halt 50 v_bad > 0.5 error continue
+fix hend all halt 50 v_strain > {STRAIN_END} error continue
+{dump_commands("v_J", tnow="f_dtfix")}
+thermo 500
+thermo_style custom step f_dtfix dt ke v_strain v_force c_h[1]
+run 10000000
+"""
 
 
 def summarize(names, table):
@@ -129,7 +237,13 @@ def summarize(names, table):
         if c["Jmin"][k] <= 0:
             reason.append("det F <= 0")
         if c["nbad"][k] > 0:
-            reason.append("non-finite state")
+            if "nesc" in c and (c["ndel"][k] > 0 or c["nesc"][k] > 0):   # MACHDYN runs
+                if c["ndel"][k] > 0:
+                    reason.append(f"det F out of range ({int(c['ndel'][k])} particles deleted)")
+                if c["nesc"][k] > 0:
+                    reason.append(f"particle escape ({int(c['nesc'][k])} without a neighbour)")
+            else:
+                reason.append("non-finite state")
         out["unstable_reason"] = ", ".join(reason)
     out["stable"] = bool(not bad.any() and c["strain"][-1] >= 0.9)
     # force per unit thickness on the top platen (positive in compression)

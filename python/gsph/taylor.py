@@ -11,7 +11,8 @@ REFERENCE = {"final_length_mm": (21.42, 21.22, 21.64), "foot_radius_mm": (7.22, 
              "max_plastic_strain": (3.0, 2.5, 3.5)}
 RESOLUTIONS = {"coarse": 4, "medium": 6, "fine": 8, "xfine": 10}
 STABILIZE = 0.03
-VARIANTS = ("updated", "adaptive", "total", "nodal", "updated-unstab", "tlsph")
+VISCOSITY = (0.06, 0.0)    # linear, quadratic bulk viscosity (MACHDYN's Taylor-bar setting)
+VARIANTS = ("updated", "adaptive", "total", "nodal", "updated-unstab", "updated-noav", "tlsph")
 
 
 def particles(resolution):
@@ -74,12 +75,12 @@ write_dump all custom final.dump id x y z c_p modify sort id
 """
     else:
         write_gsph_data(workdir / "bar.data", pts, vol, RHO * vol, R, box)
-        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
+        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.split("-")[0], "updated")
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
-        stab = "" if unstab else f" stabilize {STABILIZE}"
+        stab = ("" if unstab else f" stabilize {STABILIZE}") + (
+            "" if variant.endswith("-noav") else f" viscosity {VISCOSITY[0]} {VISCOSITY[1]}")
         shape = "" if unstab else " shape yes"
-        variant_base = variant.replace("-unstab", "")
         integ = "nodal" if variant.startswith("nodal") else "scni"
         reset = f"every {every}" if not variant.startswith("adaptive") else "every 0 adaptive 0.1"
         script = f"""# Taylor bar with GSPH (variant {variant})
@@ -88,6 +89,7 @@ dimension 3
 boundary f f f
 atom_style gsph
 atom_modify map array
+comm_modify vel yes
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data bar.data

@@ -47,7 +47,7 @@ inline void mul3(const double *A, const double *B, double *C)
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
-    Pair(lmp), cutfactor(2.0), stab(0.0), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
+    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
     wplastic(0.0), jmin(1.0), maxdev_local(0.0), eng_stab(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
@@ -132,7 +132,35 @@ void PairGSPH::compute(int eflag, int vflag)
                            (Fr[0] * Fr[8] - Fr[2] * Fr[6]) * iJ, (Fr[1] * Fr[6] - Fr[0] * Fr[7]) * iJ,
                            (Fr[1] * Fr[5] - Fr[2] * Fr[4]) * iJ, (Fr[2] * Fr[3] - Fr[0] * Fr[5]) * iJ,
                            (Fr[0] * Fr[4] - Fr[1] * Fr[3]) * iJ};    // Fr^-T, row-major
-    const double S[NF] = {sig[0], sig[3], sig[4], sig[3], sig[1], sig[5], sig[4], sig[5], sig[2]};
+    double S[NF] = {sig[0], sig[3], sig[4], sig[3], sig[1], sig[5], sig[4], sig[5], sig[2]};
+    if (visc) {
+      // bulk artificial viscosity (opt-in): q = rho l (q1 c |tr D| + q2 l (tr D)^2) in
+      // compression, with tr D = tr(dF_rel/dt F_rel^-1) from the same smoothed gradients
+      double **v = atom->v;
+      double Fd[NF] = {0.0};
+      const int *jv = pindex[i];
+      const double *bv = bgrad[i];
+      for (int k = 0; k < np; k++, bv += 3) {
+        const double *vj = v[jv[k]];
+        for (int a = 0; a < 3; a++) {
+          const double dv = vj[a] - v[i][a];
+          Fd[3 * a] += dv * bv[0];
+          Fd[3 * a + 1] += dv * bv[1];
+          Fd[3 * a + 2] += dv * bv[2];
+        }
+      }
+      // tr(Fd Fr^-1) = sum_ab Fd_ab (Fr^-1)_ba = sum_ab Fd_ab Ci_ab  (Ci = Fr^-T)
+      double trD = 0.0;
+      for (int k = 0; k < NF; k++) trD += Fd[k] * Ci[k];
+      if (trD < 0.0) {
+        const double rhoc = rmass[i] / (Jr * vfrac[i]);
+        const double l = std::pow(Jr * vfrac[i], inv_dim);
+        const double q = rhoc * l * (visc_q1 * mat->c0 * (-trD) + visc_q2 * l * trD * trD);
+        S[0] -= q;
+        S[4] -= q;
+        S[8] -= q;
+      }
+    }
     double P[NF];
     mul3(S, Ci, P);
     const double wJ = wvol[i] * Jr;
@@ -237,6 +265,14 @@ void PairGSPH::settings(int narg, char **arg)
       if (cutfactor <= 1.0)
         error->all(FLERR, iarg + 1, "Pair gsph: cutfactor must be > 1, got {}", cutfactor);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "viscosity") == 0) {
+      if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph viscosity", error);
+      visc_q1 = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      visc_q2 = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (visc_q1 < 0.0 || visc_q2 < 0.0)
+        error->all(FLERR, iarg + 1, "Pair gsph: viscosity coefficients must be >= 0");
+      visc = (visc_q1 > 0.0 || visc_q2 > 0.0);
+      iarg += 3;
     } else if (strcmp(arg[iarg], "stabilize") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph stabilize", error);
       stab = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -278,6 +314,8 @@ void PairGSPH::init_style()
   for (auto *ifix : modify->get_fix_by_style("^gsph/material$"))
     materials.push_back(dynamic_cast<FixGSPHMaterial *>(ifix));
   if (materials.empty()) error->all(FLERR, "Pair gsph requires at least one fix gsph/material");
+  if (visc && !comm->ghost_velocity)
+    error->all(FLERR, "Pair gsph viscosity needs ghost velocities: use comm_modify vel yes");
   if (stab > 0.0 && !ref->store_shape)
     error->all(FLERR, "Pair gsph stabilize needs the shape values: add 'shape yes' to fix "
                "gsph/reference");

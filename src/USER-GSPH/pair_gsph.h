@@ -42,7 +42,8 @@ class PairGSPH : public Pair {
   double min_J() const { return jmin; }
 
  protected:
-  double cutfactor, stab, cut_global, rmax;
+  double cutfactor, stab, visc_q1, visc_q2, cut_global, rmax;
+  bool visc;
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
   double dt_stable, wplastic, jmin, maxdev_local, eng_stab;

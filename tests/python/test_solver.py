@@ -170,3 +170,47 @@ def test_stabilization_removes_soft_modes_not_physical_ones(lmp):
     assert abs(res[1.0][0] - res[0.1][0]) < 0.05 * res[0.1][0]
     # without stabilization the lowest mode is several times softer: a spurious one
     assert bare[0] < 0.2 * res[0.1][0]
+
+
+def test_viscosity_needs_ghost_velocities(lmp):
+    script = BLOCK.format(perturb="", kernel="total", nx=4, ny=4).replace(
+        "cutfactor 3.0", "cutfactor 3.0 viscosity 0.06 0.0")
+    with pytest.raises(Exception, match="comm_modify vel yes"):
+        lmp.commands_string(script + "run 1\n")
+
+
+def test_johnson_cook_heats_only_when_asked(lmp):
+    """A JC block squeezed fast enough to yield: with heat 1 the temperature rises from Tr by
+    chi * (plastic work) / (rho Cp); with heat 0 / soften 0 it is never touched."""
+    from conftest import new_lmp
+    jc = ("johnson_cook E 70e9 nu 0.3 A 59e6 B 511e6 n 0.285 C 0.008 m 0.859 eps0 1 Tr 293 "
+          "Tm 893 Cp 910 chi 0.9 rho 2700 rate 1 soften {s} heat {h}")
+    out = {}
+    for s_, h in ((1, 1), (0, 0)):
+        inst = new_lmp()
+        try:
+            script = BLOCK.format(perturb="", kernel="updated", nx=6, ny=4).replace(
+                "linear E 1e6 nu 0.25 rho 1000", jc.format(s=s_, h=h))
+            inst.commands_string(script)
+            inst.command("timestep 1e-6")
+            inst.command("velocity all ramp vx 300 -300 x 0 0.6 sum no units box")
+            inst.command("run 100")
+            n = inst.get_natoms()
+            T = np.array(inst.numpy.extract_atom("temperature")[:n])
+            ep = np.array(inst.numpy.extract_atom("eff_plastic_strain")[:n])
+            out[(s_, h)] = (T, ep)
+        finally:
+            inst.close()
+    T, ep = out[(1, 1)]
+    assert ep.max() > 0.01
+    assert T.min() >= 293.0 and T.max() > 293.5
+    hot = ep > 0.01
+    # temperature rise tracks plastic strain: dT ~ chi sigma_y eps_p / (rho Cp) with
+    # sigma_y between A and A + B eps^n (loose bracket: it is integrated along the path)
+    dT = T[hot] - 293.0
+    lo = 0.9 * 59e6 * ep[hot] / (2700 * 910) * 0.9
+    hi = 0.9 * (59e6 + 511e6 * ep[hot] ** 0.285) * 1.1 * ep[hot] / (2700 * 910) * 1.1
+    assert np.all(dT >= lo) and np.all(dT <= hi)
+    T0, ep0 = out[(0, 0)]
+    assert ep0.max() > 0.01
+    assert np.all(T0 == 0.0)    # no heating, no softening: the field is never initialised
