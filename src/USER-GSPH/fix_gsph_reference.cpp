@@ -278,7 +278,7 @@ void FixGSPHReference::reset_reference()
       Eigen::Matrix3d M;
       M << Fn[0], Fn[1], Fn[2], Fn[3], Fn[4], Fn[5], Fn[6], Fn[7], Fn[8];
       const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
-      atom->radius[i] = MIN(r0[i] * MAX(1.0, smax), rcap);
+      atom->radius[i] = MIN(r0[i] * MAX(1.0, smax), MAX(rcap, r0[i]));
     }
   }
   build();
