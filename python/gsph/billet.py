@@ -23,6 +23,14 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     pts = lattice_2d(n, n, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
     vol = dx * dx
     R = support * dx
+    # health indicator spacing: the initial nearest-neighbour distance (< dx when perturbed)
+    s_nn = dx
+    if arrangement == "unstructured":
+        p2 = pts[:, :2]
+        for k in range(0, len(p2), 512):
+            d2 = ((p2[k:k + 512, None, :] - p2[None, :, :]) ** 2).sum(-1)
+            d2[d2 == 0.0] = np.inf
+            s_nn = min(s_nn, float(np.sqrt(d2.min())))
     box = [(-1.5 * L, 2.5 * L), (-0.5 * L, 1.5 * L), (-0.5, 0.5)]
     ylo, yhi = pts[:, 1].min(), pts[:, 1].max()
     gap0 = L
@@ -61,7 +69,7 @@ fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix bot all gsph/wall y lo 0.0 vel {v} stick
 fix top all gsph/wall y hi {L:.12g} vel {-v} stick
-compute h all gsph/health {dx:.9g}
+compute h all gsph/health {s_nn:.9g}
 {common}
 fix out all print 50 "$t ${{strain}} $(f_top[2]) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
 fix halt all halt 50 v_bad > 0.5 error continue
@@ -194,7 +202,7 @@ region top block INF INF v_yt INF INF INF units box
 fix vbot all smd/setvel 0 {v} 0 region bot
 fix vtop all smd/setvel 0 {-v} 0 region top
 variable force equal 0.5*(f_vtop[2]-f_vbot[2])
-compute h all gsph/health {dx:.9g}
+compute h all gsph/health {s_nn:.9g}
 {_nn_affine_commands(dx, smin)}
 compute iso all coord/atom cutoff {0.999 * h:.9g}
 variable del atom {ndel}

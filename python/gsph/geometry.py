@@ -9,9 +9,13 @@ def lattice_2d(nx, ny, dx, dy, perturb=0.0, seed=1):
     x = (i.ravel() + 0.5) * dx
     y = (j.ravel() + 0.5) * dy
     if perturb > 0:
+        # boundary rows move only along the boundary, so the body keeps its straight faces
         rng = np.random.default_rng(seed)
-        x = x + perturb * dx * rng.uniform(-1, 1, x.size)
-        y = y + perturb * dy * rng.uniform(-1, 1, y.size)
+        ii, jj = i.ravel(), j.ravel()
+        px = rng.uniform(-1, 1, x.size) * ((ii > 0) & (ii < nx - 1))
+        py = rng.uniform(-1, 1, y.size) * ((jj > 0) & (jj < ny - 1))
+        x = x + perturb * dx * px
+        y = y + perturb * dy * py
     return np.column_stack([x, y, np.zeros_like(x)])
 
 
