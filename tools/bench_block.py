@@ -129,7 +129,7 @@ def lmp_binary(arg):
     exe = arg or os.environ.get("GSPH_LMP") or str(ROOT / "build" / "lmp")
     if not Path(exe).exists():
         sys.exit(f"lmp not found at {exe}: run tools/setup.sh or pass --lmp")
-    return exe
+    return os.path.abspath(exe)
 
 
 LIB_DIR = None    # set by --snapshot: a private copy of liblammps, safe from rebuilds mid-run
@@ -198,6 +198,8 @@ def parse(log):
                        log, re.M)
     t, p, s, a = loops[0]
     out.update(loop_s=float(t), np=int(p), steps=int(s), atoms=int(a))
+    cpu = re.search(r"^(\S+)% CPU use with", log, re.M)
+    out["cpu_use_pct"] = float(cpu.group(1)) if cpu else None
     # thermo: first row of the benchmark run, and the row of the `run 0` after it (the final
     # state; a run stopped by fix halt prints no last row of its own)
     blocks = []
@@ -250,10 +252,15 @@ def perf_report(workdir):
 
 def derive(r, steps_ref=None):
     """Per-run figures."""
-    d = {"atoms": r["atoms"], "np": r["np"], "steps": r["steps"], "loop_s": r["loop_s"]}
+    d = {"atoms": r["atoms"], "np": r["np"], "steps": r["steps"], "loop_s": r["loop_s"],
+         "cpu_use_pct": r.get("cpu_use_pct")}
     d["psps"] = r["atoms"] * r["steps"] / r["loop_s"]
+    # per busy core: discounts the share of the cores other jobs took (approximate: it does
+    # not undo shared-cache and memory-bandwidth contention, and MPI waits spin as CPU time)
+    cpu = (r.get("cpu_use_pct") or 100.0) / 100.0
+    d["psps_cpu"] = d["psps"] / cpu
     last, first = r["thermo_last"], r["thermo_first"]
-    d["dt_last"] = last.get("Dt")
+    d["dt_last"] = last["Time"] / r["steps"] if r["steps"] else last.get("Dt")    # mean step
     d["t_end"] = last.get("Time")
     d["ke_ratio"] = last["KinEng"] / first["KinEng"] if first.get("KinEng") else None
     if "f_ref[1]" in last:
@@ -285,8 +292,11 @@ def bench_size(lmp, n, steps, nps, outdir, perf, log):
         t, wall = parse_run(lmp, outdir / f"n{n}_{key}", tlsph_input(n, steps), np, False, log, key)
         res["runs"][key] = derive(t)
         if np == 1 or "dt" not in res:
-            res["dt"] = t["thermo_last"]["Dt"]
+            # MACHDYN's mean step over its run (its step estimate depends on the strain rates,
+            # so the `run 0` after the run prints a different one): GSPH then covers exactly
+            # the same physical time in the same number of steps
             res["t_end"] = t["thermo_last"]["Time"]
+            res["dt"] = res["t_end"] / t["steps"]
     for np in nps:
         key = f"gsph_np{np}"
         g, wall = parse_run(lmp, outdir / f"n{n}_{key}", gsph_input(n, steps, dt=res["dt"]), np,
@@ -304,9 +314,15 @@ def bench_size(lmp, n, steps, nps, outdir, perf, log):
     return res
 
 
+REUSE = False    # --reuse: parse the logs of a previous run instead of running
+
+
 def parse_run(lmp, wd, script, np, perf, log, key):
     t0 = time.perf_counter()
-    text, wall = run(lmp, wd, script, np, perf)
+    if REUSE and (wd / "log.lammps").exists():
+        text, wall = (wd / "log.lammps").read_text(errors="replace"), 0.0
+    else:
+        text, wall = run(lmp, wd, script, np, perf)
     r = parse(text)
     log(f"  {key:13s} {r['atoms']:7d} atoms {r['steps']:5d} steps  loop {r['loop_s']:8.2f} s  "
         f"{r['atoms'] * r['steps'] / r['loop_s']:9.3g} p-steps/s  (wall {time.perf_counter() - t0:.1f} s)")
@@ -320,9 +336,13 @@ def ratios(res, nps):
     if 1 in nps:
         # time to the same physical time, each with its own step
         res["time_to_solution_ratio_own_steps"] = R["tlsph_np1"]["loop_s"] / R["gsph_cfl_np1"]["loop_s"]
+    res["ratio_gsph_tlsph_cpu"] = {f"np{np}": R[f"gsph_np{np}"]["psps_cpu"] /
+                                   R[f"tlsph_np{np}"]["psps_cpu"] for np in nps}
     if 1 in nps and 2 in nps:
         res["efficiency_np2"] = {c: R[f"{c}_np1"]["loop_s"] / (2 * R[f"{c}_np2"]["loop_s"])
                                  for c in ("tlsph", "gsph")}
+        res["efficiency_np2_cpu"] = {c: R[f"{c}_np2"]["psps_cpu"] / (2 * R[f"{c}_np1"]["psps_cpu"])
+                                     for c in ("tlsph", "gsph")}
 
 
 # ------------------------------------------------------------------ report
@@ -338,30 +358,37 @@ def markdown(data):
              f"{la(data['loadavg_start'])} at the start, {la(data['loadavg_end'])} at the end "
              f"(1/5/15 min). Shared, noisy machine (2 cores, other work running): single runs, "
              f"expect ±10–20 %, more for np 2.\n")
-    L.append("| case | particles | np | steps | dt [s] | loop [s] | particle-steps/s | resets "
-             "| reset s (% loop) | ordinary-step p-steps/s | max partners | mem LAMMPS kB/p "
-             "| mem RSS kB/p |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("| case | particles | np | steps | mean dt [s] | loop [s] | CPU use | particle-steps/s "
+             "| resets | reset s (% loop) | ordinary-step p-steps/s | max partners "
+             "| mem LAMMPS kB/p | mem RSS kB/p |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for s in data["sizes"]:
         for key, d in s["runs"].items():
             code = key.rsplit("_np", 1)[0]
             rs = (f"{d['reset_s']:.2f} ({100 * d['reset_frac']:.0f} %)" if "reset_s" in d else "–")
             L.append(f"| {code} | {d['atoms']} | {d['np']} | {d['steps']} | {fmt(d['dt_last'])} "
-                     f"| {d['loop_s']:.2f} | {d['psps']:.3g} | {d.get('resets', '–')} | {rs} "
+                     f"| {d['loop_s']:.2f} | {fmt(d.get('cpu_use_pct'), '{:.0f} %')} | {d['psps']:.3g} "
+                     f"| {d.get('resets', '–')} | {rs} "
                      f"| {fmt(d.get('ordinary_psps'))} | {d.get('max_partners', '–')} "
                      f"| {fmt(d['mem_lammps_kb_per_particle'], '{:.2f}')} "
                      f"| {fmt(d['mem_rss_kb_per_particle'], '{:.2f}')} |")
     L.append("")
+    L.append("Ratios; in brackets the same per busy core (throughput / CPU use), an estimate "
+             "of what an idle machine would show:\n")
     L.append("| particles | gsph/tlsph throughput np1 | np2 | time-to-solution ratio, own steps "
              "(tlsph loop / gsph cfl 0.3 loop) | 2-rank efficiency tlsph | gsph "
              "| gsph reset cost µs/particle | gsph reset % of loop np1 |")
     L.append("|---|---|---|---|---|---|---|---|")
     for s in data["sizes"]:
         rt, ef = s.get("ratio_gsph_tlsph", {}), s.get("efficiency_np2", {})
+        rc, ec = s.get("ratio_gsph_tlsph_cpu", {}), s.get("efficiency_np2_cpu", {})
         g1 = s["runs"].get("gsph_np1", {})
-        L.append(f"| {s['particles']} | {fmt(rt.get('np1'), '{:.2f}')} | {fmt(rt.get('np2'), '{:.2f}')} "
+        two = lambda a, b, f: f"{fmt(a, f)} ({fmt(b, f)})"
+        L.append(f"| {s['particles']} | {two(rt.get('np1'), rc.get('np1'), '{:.2f}')} "
+                 f"| {two(rt.get('np2'), rc.get('np2'), '{:.2f}')} "
                  f"| {fmt(s.get('time_to_solution_ratio_own_steps'), '{:.2f}')} "
-                 f"| {fmt(ef.get('tlsph'), '{:.0%}')} | {fmt(ef.get('gsph'), '{:.0%}')} "
+                 f"| {two(ef.get('tlsph'), ec.get('tlsph'), '{:.0%}')} "
+                 f"| {two(ef.get('gsph'), ec.get('gsph'), '{:.0%}')} "
                  f"| {fmt(g1.get('per_reset_us_per_particle'), '{:.1f}')} "
                  f"| {fmt(100 * g1['reset_frac'] if 'reset_frac' in g1 else None, '{:.0f}')} |")
     L.append("")
@@ -421,36 +448,41 @@ def targets(data):
     r = [s["ratio_gsph_tlsph"].get("np1") for s in data["sizes"]]
     r = [v for v in r if v is not None]
     if r:
+        rc = [s["ratio_gsph_tlsph_cpu"]["np1"] for s in data["sizes"]]
         out["gsph >= 2x tlsph throughput (serial, all sizes)"] = {
-            "met": min(r) >= 2.0, "value": "min %.2fx" % min(r)}
+            "met": min(r) >= 2.0, "value": "min %.2fx; per busy core min %.2fx" % (min(r), min(rc))}
     fr = [s["runs"][k]["reset_frac"] for s in data["sizes"] for k in s["runs"]
           if k.startswith("gsph_np") and "reset_frac" in s["runs"][k]]
     if fr:
         out["resets < 20% of run"] = {"met": max(fr) < 0.2, "value": "max %.0f %%" % (100 * max(fr))}
     if "efficiency_np2" in big:
-        e = big["efficiency_np2"]["gsph"]
+        e, ec = big["efficiency_np2"]["gsph"], big["efficiency_np2_cpu"]["gsph"]
         out[f"2-rank efficiency >= 85% at {big['particles']} particles"] = {
-            "met": e >= 0.85, "value": "%.0f %%" % (100 * e)}
+            "met": e >= 0.85, "value": "%.0f %%; per busy core %.0f %%" % (100 * e, 100 * ec)}
     return out
 
 
 def print_table(data):
     print()
     print(f"{'case':9s} {'N':>7s} {'np':>2s} {'steps':>5s} {'dt':>9s} {'loop s':>8s} "
-          f"{'p-steps/s':>10s} {'rst':>3s} {'rst s':>6s} {'rst%':>5s} {'kB/p':>6s} {'RSS kB/p':>8s}")
+          f"{'cpu%':>4s} {'p-steps/s':>10s} {'rst':>3s} {'rst s':>6s} {'rst%':>5s} {'kB/p':>6s} {'RSS kB/p':>8s}")
     for s in data["sizes"]:
         for key, d in s["runs"].items():
             print(f"{key.rsplit('_np', 1)[0]:9s} {d['atoms']:7d} {d['np']:2d} {d['steps']:5d} "
-                  f"{d['dt_last']:9.3g} {d['loop_s']:8.2f} {d['psps']:10.3g} "
+                  f"{d['dt_last']:9.3g} {d['loop_s']:8.2f} {fmt(d.get('cpu_use_pct'), '{:4.0f}'):>4s} "
+                  f"{d['psps']:10.3g} "
                   f"{d.get('resets', '-'):>3} {fmt(d.get('reset_s'), '{:6.2f}'):>6s} "
                   f"{fmt(100 * d['reset_frac'] if 'reset_frac' in d else None, '{:5.1f}'):>5s} "
                   f"{fmt(d['mem_lammps_kb_per_particle'], '{:6.2f}'):>6s} "
                   f"{fmt(d['mem_rss_kb_per_particle'], '{:8.2f}'):>8s}")
         rt, ef = s.get("ratio_gsph_tlsph", {}), s.get("efficiency_np2", {})
-        print(f"  -> gsph/tlsph throughput: " + ", ".join(f"{k} {v:.2f}x" for k, v in rt.items()) +
+        rc, ec = s.get("ratio_gsph_tlsph_cpu", {}), s.get("efficiency_np2_cpu", {})
+        print(f"  -> gsph/tlsph throughput: " + ", ".join(f"{k} {v:.2f}x ({rc[k]:.2f}x per busy core)"
+                                                      for k, v in rt.items()) +
               (f"; own-step time-to-solution {s['time_to_solution_ratio_own_steps']:.2f}x"
                if "time_to_solution_ratio_own_steps" in s else "") +
-              ("; 2-rank efficiency " + ", ".join(f"{k} {v:.0%}" for k, v in ef.items()) if ef else ""))
+              ("; 2-rank efficiency " + ", ".join(f"{k} {v:.0%} ({ec[k]:.0%})" for k, v in ef.items())
+               if ef else ""))
     mm = data.get("marginal_memory_kb_per_particle", {})
     if mm:
         print("\nmemory per additional particle (kB): " + ", ".join(
@@ -480,6 +512,8 @@ def main():
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2], help="rank counts (1 2)")
     ap.add_argument("--perf", action="store_true", help="perf record the serial gsph runs")
     ap.add_argument("--lmp", help="lmp binary (default $GSPH_LMP or build/lmp)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="re-report from the logs of a previous run (runs only what is missing)")
     ap.add_argument("--snapshot", action="store_true",
                     help="run a private copy of lmp + liblammps (immune to rebuilds mid-run)")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
@@ -496,7 +530,8 @@ def main():
     def log(msg):
         print(msg, flush=True)
 
-    global LIB_DIR
+    global LIB_DIR, REUSE
+    REUSE = a.reuse
     lib_sha = None
     if a.snapshot:
         lmp, lib_sha = snapshot(lmp, out / "bin")
@@ -514,15 +549,22 @@ def main():
         log(f"size {n}^3 = {n ** 3} particles, {steps} steps")
         data["sizes"].append(bench_size(lmp, n, steps, a.np, out / tag, a.perf, log))
     data["loadavg_end"] = os.getloadavg()
+    data["total_wall_s"] = time.perf_counter() - t0
+    prev = out / f"{tag}.json"
+    if REUSE and prev.exists():    # keep the metadata of the run that made the logs
+        old = json.loads(prev.read_text())
+        for k in ("date", "lmp", "liblammps_sha256", "git", "loadavg_start", "loadavg_end",
+                  "total_wall_s", "machine"):
+            if k in old:
+                data[k] = old[k]
     data["targets"] = targets(data)
     data["marginal_memory_kb_per_particle"] = marginal_memory(data)
-    data["total_wall_s"] = time.perf_counter() - t0
     (out / f"{tag}.json").write_text(json.dumps(data, indent=1))
     md = markdown(data)
     (out / f"{tag}.md").write_text(md)
     print_table(data)
     print(f"\ntotal {data['total_wall_s']:.0f} s; wrote {out / tag}.json and .md")
-    if not a.quick and a.sizes is None and a.steps is None:
+    if not a.quick and a.sizes is None and a.steps is None and a.np == [1, 2]:
         update_summary(Path(a.summary), md)
         print(f"refreshed {a.summary}")
 

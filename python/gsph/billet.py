@@ -43,7 +43,7 @@ variable nn equal c_h[1]
 variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
 """
     if variant in ("tlsph", "ulsph"):
-        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v)
+        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn)
     else:
         write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
@@ -62,9 +62,9 @@ atom_modify map array
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes
 read_data billet.data
-pair_style gsph cutfactor 3.0{stab}
+pair_style gsph cutfactor 12.0{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 3.0{shape}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 12.0{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix bot all gsph/wall y lo 0.0 vel {v} stick
@@ -91,18 +91,25 @@ run 10000000
 DUMP_STRAINS = (0.25, 0.5, 0.9)
 
 
+def _shot_commands(times, tnow):
+    """Variable noshot = 0 exactly on the first step at or past each of `times`: fix tshot
+    evaluates the test at the end of a step while fix tprev, defined after it, still holds the
+    time of the previous step; the dump (output comes after all fixes) reads f_tshot."""
+    hits = "||".join(f"(v_tnow>={t:.9g}&&f_tprev<{t:.9g})" for t in times)
+    return f"""variable tnow equal {tnow}
+variable shot equal {hits}
+fix tshot all ave/time 1 1 1 v_shot
+fix tprev all ave/time 1 1 1 v_tnow
+variable noshot equal f_tshot<0.5"""
+
+
 def dump_commands(jcol, tnow="time", last_every=50):
     """config.dump: one frame on the first step at or past each average strain of DUMP_STRAINS
-    (dump every step, skipped unless the previous step was before a target time: stateless, the
-    step just taken is estimated by the current dt, 2% slack so that a target is never missed;
-    a rare duplicate frame is harmless). last.<step>.dump: the latest state every `last_every`
+    (see _shot_commands). last.<step>.dump: the latest state every `last_every`
     steps (kept: one file), i.e. where a run stopped. Columns: id x y z J. The TIME item is wrong
     for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step column."""
-    hits = [f"(({tnow})>={e * L / SPEED:.9g}&&(({tnow})-1.02*dt)<{e * L / SPEED:.9g})"
-            for e in DUMP_STRAINS]
     fmt = "format float %.7g"
-    return f"""variable shot equal {'||'.join(hits)}
-variable noshot equal !v_shot
+    return f"""{_shot_commands([e * L / SPEED for e in DUMP_STRAINS], tnow)}
 dump cfg all custom 1 config.dump id x y z {jcol}
 dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
 dump last all custom {last_every} last.*.dump id x y z {jcol}
@@ -137,7 +144,7 @@ def _nn_affine_commands(dx, smin):
     return "\n".join(lines)
 
 
-def _machdyn_script(workdir, variant, pts, dx, vol, box, v):
+def _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn):
     import os
     h = SMD_SUPPORT * dx                  # kernel support h = r_i + r_j
     # GSPH_MACHDYN_HALT=hard: stop only on the hard indicators (det F out of range, particle
@@ -203,7 +210,7 @@ fix vbot all smd/setvel 0 {v} 0 region bot
 fix vtop all smd/setvel 0 {-v} 0 region top
 variable force equal 0.5*(f_vtop[2]-f_vbot[2])
 compute h all gsph/health {s_nn:.9g}
-{_nn_affine_commands(dx, smin)}
+{_nn_affine_commands(s_nn, smin)}
 compute iso all coord/atom cutoff {0.999 * h:.9g}
 variable del atom {ndel}
 variable esc atom c_iso<1

@@ -39,40 +39,7 @@ variable ke equal ke
 variable pe equal pe
 """
     if variant == "tlsph":
-        write_smd_data(workdir / "bar.data", pts, vol, RHO * vol, R, 0.5 * dmax, box)
-        script = f"""# Taylor bar with MACHDYN smd/tlsph (peer comparison; settings of anchors.md)
-units si
-dimension 3
-boundary f f f
-atom_style smd
-atom_modify map array
-comm_modify vel yes
-newton off
-neighbor {0.5 * R:.9g} bin
-neigh_modify every 5 delay 0 check yes
-read_data bar.data
-velocity all set 0 0 {-V0} units box
-pair_style smd/tlsph
-pair_coeff 1 1 *COMMON {RHO} {E} {NU} 0.06 0.0 10.0 1.0 &
-  *STRENGTH_LINEAR_PLASTIC {SY} {H} *EOS_LINEAR *END
-fix dtfix all smd/adjust_dt {cfl / 3:.3g}
-fix integ all smd/integrate_tlsph
-region face block INF INF INF INF INF {zw + 0.5 * dz:.9g} units box
-group face region face
-fix wall face setforce NULL NULL 0.0
-velocity face set NULL NULL 0.0 units box
-compute p all smd/plastic/strain
-compute epmax all reduce max c_p
-compute h all gsph/health {0.5 * min(dxy, dz):.9g}
-{common}
-variable epmax equal c_epmax
-fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} 0.0 $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
-fix halt all halt 20 v_t > {T_END} error continue
-thermo 200
-thermo_style custom step time dt ke v_Lf v_rf c_epmax
-run 1000000
-write_dump all custom final.dump id x y z c_p modify sort id
-"""
+        script = _tlsph_script(workdir, pts, dxy, dz, vol, box, zw, common)
     else:
         write_gsph_data(workdir / "bar.data", pts, vol, RHO * vol, R, box)
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.split("-")[0], "updated")
@@ -107,14 +74,107 @@ compute h all gsph/health {0.5 * min(dxy, dz):.9g}
 variable epmax equal c_epmax
 fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
 fix halt all halt 20 v_t > {T_END} error continue
+{dump_commands("c_pa")}
 thermo 200
 thermo_style custom step time dt ke pe v_Lf v_rf c_epmax f_ref[1]
 run 1000000
-write_dump all custom final.dump id x y z c_pa modify sort id
+write_dump all custom final.dump id x y z c_pa modify sort id colname 5 epsp
 """
     (workdir / "in.taylor").write_text(script)
     return {"particles": int(pts.shape[0]), "spacing_mm": [dxy * 1e3, dz * 1e3],
             "support_radius_mm": R * 1e3}
+
+
+# ---------------------------------------------------------------------------------------------
+# deformed-configuration output (all variants)
+
+DUMP_TIMES = (12e-6,)     # intermediate check (anchors.md: foot radius ~5.45 mm); final: final.dump
+
+
+def _shot_commands(times, tnow):
+    """Variable noshot = 0 exactly on the first step at or past each of `times`: fix tshot
+    evaluates the test at the end of a step while fix tprev, defined after it, still holds the
+    time of the previous step; the dump (output comes after all fixes) reads f_tshot."""
+    hits = "||".join(f"(v_tnow>={t:.9g}&&f_tprev<{t:.9g})" for t in times)
+    return f"""variable tnow equal {tnow}
+variable shot equal {hits}
+fix tshot all ave/time 1 1 1 v_shot
+fix tprev all ave/time 1 1 1 v_tnow
+variable noshot equal f_tshot<0.5"""
+
+
+def dump_commands(pcol, tnow="time"):
+    """config.dump: one frame (id x y z epsp) on the first step at or past each of DUMP_TIMES
+    (see _shot_commands)."""
+    return f"""{_shot_commands(DUMP_TIMES, tnow)}
+dump cfg all custom 1 config.dump id x y z {pcol}
+dump_modify cfg skip v_noshot sort id colname 5 epsp time yes format float %.7g
+"""
+
+
+# ---------------------------------------------------------------------------------------------
+# MACHDYN peer: smd/tlsph with the settings of anchors.md (linear plasticity, linear EOS,
+# Q1 0.06, hourglass 10, kernel support 2.01 dx, rigid frictionless wall: any particle at or
+# below the plane through the face layer's centres has its axial velocity zeroed)
+
+SMD_SUPPORT = 2.01
+
+
+def _tlsph_script(workdir, pts, dxy, dz, vol, box, zw, common):
+    dmax = max(dxy, dz)
+    h = SMD_SUPPORT * dmax                 # kernel support h = r_i + r_j
+    write_smd_data(workdir / "bar.data", pts, vol, RHO * vol, 0.5 * h, 0.5 * dmax, box)
+    zface = pts[:, 2].min()
+    return f"""# Taylor bar with MACHDYN smd/tlsph (peer comparison; settings of anchors.md)
+units si
+dimension 3
+boundary f f f
+atom_style smd
+atom_modify map array
+comm_modify vel yes
+newton off
+neighbor {0.5 * h:.9g} bin
+neigh_modify every 5 delay 0 check yes
+read_data bar.data
+velocity all set 0 0 {-V0} units box
+group tlsph type 1
+pair_style smd/tlsph
+pair_coeff 1 1 *COMMON {RHO} {E} {NU} 0.06 0.0 10.0 1.0 &
+  *STRENGTH_LINEAR_PLASTIC {SY} {H} *EOS_LINEAR *END
+fix dtfix all smd/adjust_dt 0.1
+fix integ all smd/integrate_tlsph
+region face block INF INF INF INF INF {zface + 0.01 * dz:.9g} units box
+fix wall all smd/setvel NULL NULL 0.0 region face
+compute p all smd/plastic/strain
+compute epmax all reduce max c_p
+compute eint all smd/internal/energy
+compute eisum all reduce sum c_eint
+compute h all gsph/health {0.5 * min(dxy, dz):.9g}
+# J from the Green-Lagrange strain (C = I + 2E); F is set on the first force call, J := 1 at step 0
+compute E all smd/tlsph/strain
+variable cxx atom 1+2*c_E[1]
+variable cyy atom 1+2*c_E[2]
+variable czz atom 1+2*c_E[3]
+variable cxy atom 2*c_E[4]
+variable cxz atom 2*c_E[5]
+variable cyz atom 2*c_E[6]
+variable J atom (step>0)*sqrt(abs(v_cxx*(v_cyy*v_czz-v_cyz*v_cyz)-v_cxy*(v_cxy*v_czz-v_cyz*v_cxz)+v_cxz*(v_cxy*v_cyz-v_cyy*v_cxz)))+(step<1)
+compute Jr all reduce min v_J
+{common}
+# MACHDYN changes dt without update->update_time(): thermo 'time' is wrong, f_dtfix is the time
+variable t equal f_dtfix
+variable pe equal c_eisum
+variable epmax equal c_epmax
+variable ndel atom mol<0
+compute nd all reduce sum v_ndel
+fix out all print 20 "${{t}} ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_Jr) $(c_nd) $(step)" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin ndel step"
+fix halt all halt 20 v_t > {T_END} error continue
+{dump_commands("c_p", tnow="f_dtfix")}
+thermo 200
+thermo_style custom step f_dtfix dt ke v_Lf v_rf c_epmax
+run 1000000
+write_dump all custom final.dump id x y z c_p modify sort id colname 5 epsp
+"""
 
 
 def summarize(names, table):

@@ -77,12 +77,15 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       listfactor = utils::numeric(FLERR, val, false, lmp);
       if (listfactor <= 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: search must be > 1");
     } else if (kw == "support") {
-      if (strcmp(val, "grow") == 0)
+      if (strcmp(val, "metric") == 0)
+        grow_support = 2;
+      else if (strcmp(val, "grow") == 0)
         grow_support = 1;
       else if (strcmp(val, "fixed") == 0)
         grow_support = 0;
       else
-        error->all(FLERR, iarg + 1, "Fix gsph/reference: support must be grow or fixed, not {}", val);
+        error->all(FLERR, iarg + 1,
+                   "Fix gsph/reference: support must be metric, grow or fixed, not {}", val);
     } else if (kw == "shape") {
       store_shape = utils::logical(FLERR, val, false, lmp) ? 1 : 0;
     } else if (kw == "rcond") {
@@ -102,7 +105,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   vector_flag = 1;
   size_vector = 4;
   extvector = 0;
-  comm_forward = 2;
+  comm_forward = 11;
   maxexchange_dynamic = 1;
 
   work = new GSPH::SmoothingWork();
@@ -274,7 +277,7 @@ void FixGSPHReference::reset_reference()
     }
     // the kernel support follows the largest stretch, so stretched regions keep enough
     // neighbours for a well-conditioned linear MLS fit
-    if (grow_support) {
+    if (grow_support == 1) {
       Eigen::Matrix3d M;
       M << Fn[0], Fn[1], Fn[2], Fn[3], Fn[4], Fn[5], Fn[6], Fn[7], Fn[8];
       const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
@@ -312,11 +315,44 @@ void FixGSPHReference::build()
                  "set ... diameter)",
                  tag[i], radius[i]);
   }
-  comm->forward_comm(this);    // ghosts need the volumes just updated
+  comm->forward_comm(this);    // ghosts need the volumes, radii and F_acc just updated
+
+  // kernel metric G = F_acc^-1 per atom (support = image of the initial sphere) and the
+  // largest extent of that support, R * ||F_acc||_F (>= R * sigma_max)
+  const int nall = nlocal + atom->nghost;
+  const bool metric = (grow_support == 2);
+  std::vector<double> Gall, ext(nall);
+  if (metric) Gall.resize(9 * static_cast<size_t>(nall));
+  for (int j = 0; j < nall; j++) {
+    if (!metric) {
+      ext[j] = radius[j];
+      continue;
+    }
+    // support = F_acc applied to the initial sphere, but never narrower than the initial
+    // sphere: semi-axes R * max(sigma_k, 1), so compressed directions keep their neighbours
+    const double *A = facc[j];
+    Eigen::Matrix3d M;
+    M << A[0], A[1], A[2], A[3], A[4], A[5], A[6], A[7], A[8];
+    double *g = &Gall[9 * static_cast<size_t>(j)];
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d sv = svd.singularValues();
+    if (!(sv(2) > 0.0) || !M.allFinite()) {
+      for (int c = 0; c < 9; c++) g[c] = (c % 4 == 0) ? 1.0 : 0.0;
+      ext[j] = radius[j];
+      continue;
+    }
+    Eigen::Vector3d inv;
+    for (int k = 0; k < 3; k++) inv(k) = 1.0 / MAX(sv(k), 1.0);
+    const Eigen::Matrix3d Gm = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) g[3 * a + b] = Gm(a, b);
+    ext[j] = radius[j] * MAX(sv(0), 1.0);
+  }
+  std::vector<double> cG;
   neighbor->build_one(list);
 
   // candidates of atom i: i itself first, then its neighbours within the search radius
-  std::vector<double> cx, cvol, cR, Nbuf, pn;
+  std::vector<double> cx, cvol, cR, cE, Nbuf, pn;
   GSPH::VoronoiCell cellbuf;
   work->rcond_min = rcond_min;
   std::vector<int> cidx;
@@ -336,18 +372,22 @@ void FixGSPHReference::build()
     cvol.clear();
     cR.clear();
     cidx.clear();
+    cE.clear();
+    cG.clear();
     auto add = [&](int j) {
       cx.push_back(x[j][0] - xi[0]);
       cx.push_back(x[j][1] - xi[1]);
       cx.push_back(dim == 3 ? x[j][2] - xi[2] : 0.0);
       cvol.push_back(vfrac[j]);
       cR.push_back(radius[j]);
+      cE.push_back(ext[j]);
+      if (metric) cG.insert(cG.end(), &Gall[9 * static_cast<size_t>(j)], &Gall[9 * static_cast<size_t>(j)] + 9);
       cidx.push_back(j);
     };
     add(i);
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    double rjmax = radius[i];
+    double rjmax = ext[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       if (!(mask[j] & groupbit)) continue;
@@ -358,11 +398,12 @@ void FixGSPHReference::build()
       if (r2 == 0.0)
         error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i], tag[j]);
       add(j);
-      rjmax = MAX(rjmax, radius[j]);
+      rjmax = MAX(rjmax, ext[j]);
     }
-    const int n = static_cast<int>(cidx.size());
+    int n = static_cast<int>(cidx.size());
     GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
-                         cR.data()};
+                         cR.data(),
+                         metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
     B.assign(3 * static_cast<size_t>(n), 0.0);
     const double origin[3] = {0.0, 0.0, 0.0};
     int status = 0;
@@ -398,6 +439,28 @@ void FixGSPHReference::build()
                    "fix gsph/reference search (and pair_style gsph cutfactor)",
                    tag[i], cmax, rjmax, cutlist);
       rmax_seen = MAX(rmax_seen, cmax);
+      // keep only the candidates whose kernel can reach a face centroid: the MLS sums at
+      // every face then run over tens of nodes instead of the whole search sphere
+      int m = 0;
+      for (int c = 0; c < n; c++) {
+        const double *p = &cx[3 * c];
+        const double lim = cmax + cE[c];
+        if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] >= lim * lim) continue;
+        if (m != c) {
+          cx[3 * m] = p[0];
+          cx[3 * m + 1] = p[1];
+          cx[3 * m + 2] = p[2];
+          cvol[m] = cvol[c];
+          cR[m] = cR[c];
+          cE[m] = cE[c];
+          cidx[m] = cidx[c];
+          if (metric)
+            for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
+        }
+        m++;
+      }
+      n = m;
+      nodes.n = n;
       status = GSPH::scni_gradients(dim, cell, nodes, radius[i],
                                     reinterpret_cast<double(*)[3]>(B.data()), *work);
       wi = cell.volume;
@@ -682,11 +745,14 @@ void FixGSPHReference::restart(char *buf)
 int FixGSPHReference::pack_forward_comm(int n, int *list_, double *buf, int, int *)
 {
   const double *vfrac = atom->vfrac, *radius = atom->radius;
+  int m = 0;
   for (int k = 0; k < n; k++) {
-    buf[2 * k] = vfrac[list_[k]];
-    buf[2 * k + 1] = radius[list_[k]];
+    const int j = list_[k];
+    buf[m++] = vfrac[j];
+    buf[m++] = radius[j];
+    for (int c = 0; c < NF; c++) buf[m++] = facc[j][c];
   }
-  return 2 * n;
+  return m;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -694,9 +760,11 @@ int FixGSPHReference::pack_forward_comm(int n, int *list_, double *buf, int, int
 void FixGSPHReference::unpack_forward_comm(int n, int first, double *buf)
 {
   double *vfrac = atom->vfrac, *radius = atom->radius;
-  for (int k = 0; k < n; k++) {
-    vfrac[first + k] = buf[2 * k];
-    radius[first + k] = buf[2 * k + 1];
+  int m = 0;
+  for (int k = first; k < first + n; k++) {
+    vfrac[k] = buf[m++];
+    radius[k] = buf[m++];
+    for (int c = 0; c < NF; c++) facc[k][c] = buf[m++];
   }
 }
 

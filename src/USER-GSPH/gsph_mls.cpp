@@ -50,9 +50,25 @@ namespace {
     for (int j = 0; j < n; ++j) {
       double q[NB];
       double r2 = 0.0;
-      for (int k = 0; k < D; ++k) {
-        q[k + 1] = nodes.x[j][k] - p[k];
-        r2 += q[k + 1] * q[k + 1];
+      for (int k = 0; k < D; ++k) q[k + 1] = nodes.x[j][k] - p[k];
+      double gd[D];    // G^T G d for the metric kernel's gradient
+      if (nodes.G) {
+        const double *g = nodes.G[j];
+        double e[D];
+        for (int a = 0; a < D; ++a) {
+          e[a] = 0.0;
+          for (int b = 0; b < D; ++b) e[a] += g[3 * a + b] * q[b + 1];
+          r2 += e[a] * e[a];
+        }
+        for (int b = 0; b < D; ++b) {
+          gd[b] = 0.0;
+          for (int a = 0; a < D; ++a) gd[b] += g[3 * a + b] * e[a];
+        }
+      } else {
+        for (int k = 0; k < D; ++k) {
+          r2 += q[k + 1] * q[k + 1];
+          gd[k] = q[k + 1];
+        }
       }
       const double R = nodes.R[j];
       N[j] = 0.0;
@@ -75,7 +91,7 @@ namespace {
         // d phi / d x_k with x the evaluation point: d s / d x_k = -(x_J - x)_k / (r R)
         const double f = r > 0.0 ? -nodes.vol[j] * kernel_dwds(s) * hs / (r * R) : 0.0;
         for (int k = 0; k < D; ++k) {
-          const double dphi = f * q[k + 1];
+          const double dphi = f * gd[k] * ihs;
           dN[j][k] = dphi;
           for (int a = 0; a < NB; ++a) {
             const double pa = dphi * q[a];

@@ -19,6 +19,10 @@ struct MLSNodes {
   const double (*x)[3];    // positions
   const double *vol;       // nodal volumes V_J (MLS weights are V_J w_J)
   const double *R;         // support radii R_J
+  // optional kernel metric per node (row-major 3x3, nullptr = isotropic): node J's kernel is
+  // w(|G_J (x_J - p)| / R_J), e.g. G_J = F_J^-1 keeps the support the image of the initial
+  // sphere under the deformation (an ellipsoid that follows the particle arrangement)
+  const double (*G)[9] = nullptr;
 };
 
 // MLS shape functions at point p, eq. 22 with the linear scaled basis of eq. 23,
