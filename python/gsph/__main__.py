@@ -17,6 +17,8 @@ def run(args):
     kw = {}
     if args.arrangement:
         kw["arrangement"] = args.arrangement
+    if args.platen:
+        kw["platen"] = args.platen
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
@@ -59,6 +61,8 @@ def main(argv=None):
     r.add_argument("--resolution", default="coarse")
     r.add_argument("--variant", default="updated")
     r.add_argument("--arrangement", choices=["structured", "unstructured"], default=None)
+    r.add_argument("--platen", choices=["stick", "slip"], default=None,
+                   help="billet platens: sticking (default) or frictionless")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)

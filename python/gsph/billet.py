@@ -15,7 +15,7 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
 
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
-          support=None, cfl=0.3, every=100):
+          platen="stick", support=None, cfl=0.3, every=100):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
@@ -67,8 +67,8 @@ pair_coeff * *
 fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 12.0{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
-fix bot all gsph/wall y lo 0.0 vel {v} stick
-fix top all gsph/wall y hi {L:.12g} vel {-v} stick
+fix bot all gsph/wall y lo 0.0 vel {v} {platen}
+fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}
 compute h all gsph/health {s_nn:.9g}
 {common}
 fix out all print 50 "$t ${{strain}} $(f_top[2]) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
@@ -81,7 +81,8 @@ thermo_style custom step time ke pe v_strain f_top[2] c_h[1] c_h[2]
 run 10000000
 """
     (workdir / "in.billet").write_text(script)
-    return {"particles": int(pts.shape[0]), "arrangement": arrangement, "spacing": dx,
+    return {"particles": int(pts.shape[0]), "arrangement": arrangement, "platen": platen,
+            "spacing": dx,
             "support_radius": R}
 
 

@@ -66,7 +66,7 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
-  for (int k = 0; k < 3; k++) fwall[k] = fwall_all[k] = 0.0;
+  for (int k = 0; k < 3; k++) fwall[k] = fwall_all[k] = fimp[k] = 0.0;
 
   if (stick) {
     restart_peratom = 1;
@@ -148,6 +148,7 @@ void FixGSPHWall::post_integrate()
     if (!(mask[i] & groupbit)) continue;
     const double off = offset(i);
     if (side * (x[i][dir] - pos) <= off) {
+      const double vold[3] = {v[i][0], v[i][1], v[i][2]};
       x[i][dir] = pos + side * off;
       if (side * (v[i][dir] - vel) < 0.0) v[i][dir] = vel;    // perfectly inelastic arrival
       if (stick) {
@@ -155,6 +156,9 @@ void FixGSPHWall::post_integrate()
         for (int k = 0; k < 3; k++)
           if (k != dir) v[i][k] = 0.0;
       }
+      // the wall's impulse on the particle, m dv, is part of the force on the wall
+      const double mdt = atom->rmass[i] / update->dt;
+      for (int k = 0; k < 3; k++) fimp[k] -= mdt * (v[i][k] - vold[k]);
     }
   }
 }
@@ -168,7 +172,10 @@ void FixGSPHWall::post_force(int)
   double **x = atom->x, **v = atom->v, **f = atom->f;
   const int *mask = atom->mask;
   force_flag = 0;
-  for (int k = 0; k < 3; k++) fwall[k] = 0.0;
+  for (int k = 0; k < 3; k++) {
+    fwall[k] = fimp[k];
+    fimp[k] = 0.0;
+  }
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double off = offset(i);

@@ -47,7 +47,7 @@ class FixGSPHWall : public Fix {
  protected:
   int dir, side, stick;    // side = +1: body above a lo wall, -1: below a hi wall
   double pos, vel;
-  double fwall[3], fwall_all[3];
+  double fwall[3], fwall_all[3], fimp[3];
   int force_flag;
   double *captured;    // stick mode: 1 once the particle touched the wall
 
