@@ -7,7 +7,7 @@ Per size the same particles run with
 
   tlsph: pair_style smd/tlsph, *STRENGTH_LINEAR *EOS_LINEAR, kernel radius 2.01 dx,
          fix smd/adjust_dt 0.1 (its own CFL step, as in MACHDYN's examples);
-  gsph:  pair_style gsph cutfactor 3.0, fix gsph/reference kernel updated every 100 search 3.0,
+  gsph:  pair_style gsph cutfactor 2.0, fix gsph/reference kernel updated every 100 search 1.6,
          fix gsph/material linear (St. Venant-Kirchhoff), support radius 2.0 dx,
          fix gsph/integrate with a FIXED step = MACHDYN's stable step of the serial tlsph run
          (same particles, same steps, same physical time);
@@ -103,13 +103,18 @@ timestep 1e-9
 """ + _tail(steps, "step time dt ke"))
 
 
+# small deformation: no support growth needed, so a search radius just above the support
+# keeps the ghost shell and the reset's candidate lists small
+GSPH_OPTS = {"search": 1.6, "cutfactor": 2.0, "prune": 0.0}
+
+
 def gsph_input(n, steps, dt=None, t_end=None):
     integ = "fix int all gsph/integrate" if dt else f"fix int all gsph/integrate cfl {GSPH_CFL}"
     head = f"# vibrating block, GSPH ({n}^3 particles, {'fixed dt' if dt else f'cfl {GSPH_CFL}'})\n"
     s = head + _geometry(n, "gsph") + f"""set group all diameter {4.0 * DX:.9g}
-pair_style gsph cutfactor 3.0
+pair_style gsph cutfactor {GSPH_OPTS["cutfactor"]}
 pair_coeff * *
-fix ref all gsph/reference kernel updated every {EVERY} search 3.0
+fix ref all gsph/reference kernel updated every {EVERY} search {GSPH_OPTS["search"]} prune {GSPH_OPTS["prune"]}
 fix mat all gsph/material linear E {E} nu {NU} rho {RHO}
 {integ}
 """
@@ -516,10 +521,14 @@ def main():
                     help="re-report from the logs of a previous run (runs only what is missing)")
     ap.add_argument("--snapshot", action="store_true",
                     help="run a private copy of lmp + liblammps (immune to rebuilds mid-run)")
+    ap.add_argument("--search", type=float, default=1.6, help="fix gsph/reference search")
+    ap.add_argument("--cutfactor", type=float, default=2.0, help="pair_style gsph cutfactor")
+    ap.add_argument("--prune", type=float, default=0.0, help="fix gsph/reference prune")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     ap.add_argument("--summary", default=str(ROOT / "examples" / "benchmarks" / "bench_block.md"),
                     help="committed summary (generated block refreshed on full runs)")
     a = ap.parse_args()
+    GSPH_OPTS.update(search=a.search, cutfactor=a.cutfactor, prune=a.prune)
     lmp = lmp_binary(a.lmp)
     table = QUICK_STEPS if a.quick else FULL_STEPS
     sizes = a.sizes or list(table)

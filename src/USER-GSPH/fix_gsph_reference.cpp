@@ -39,7 +39,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     listfactor(1.5), rcond_min(1.0e-8), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), prune_tol(0.0), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -86,6 +86,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       else
         error->all(FLERR, iarg + 1,
                    "Fix gsph/reference: support must be metric, grow or fixed, not {}", val);
+    } else if (kw == "prune") {
+      prune_tol = utils::numeric(FLERR, val, false, lmp);
+      if (prune_tol < 0.0 || prune_tol >= 1.0)
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: prune must be in [0,1)");
     } else if (kw == "shape") {
       store_shape = utils::logical(FLERR, val, false, lmp) ? 1 : 0;
     } else if (kw == "rcond") {
@@ -352,14 +356,21 @@ void FixGSPHReference::build()
   neighbor->build_one(list);
 
   // candidates of atom i: i itself first, then its neighbours within the search radius
-  std::vector<double> cx, cvol, cR, cE, Nbuf, pn;
+  std::vector<double> cx, cvol, cR, cE, Nbuf;
+  std::vector<char> keep;
   GSPH::VoronoiCell cellbuf;
   work->rcond_min = rcond_min;
   std::vector<int> cidx;
-  std::vector<double> B;
-  std::vector<int> off(nlocal + 1, 0);
-  std::vector<int> pj;
-  std::vector<double> pb;
+  // build buffers persist between resets: re-touching tens of MB each time cost page faults
+  std::vector<double> &B = buf_B;
+  std::vector<int> &off = buf_off;
+  std::vector<int> &pj = buf_pj;
+  std::vector<double> &pb = buf_pb;
+  std::vector<double> &pn = buf_pn;
+  off.assign(nlocal + 1, 0);
+  pj.clear();
+  pb.clear();
+  pn.clear();
   const double cut2 = cutlist * cutlist;
   double rmax_seen = 0.0;
   for (int i = 0; i < nlocal; i++) off[i + 1] = off[i];
@@ -491,9 +502,54 @@ void FixGSPHReference::build()
         error->one(FLERR, "Fix gsph/reference: MLS shape functions at atom {} failed (code {})",
                    tag[i], st);
     }
+    // drop partners with negligible gradients (e.g. nodes reached only from the tiny faces a
+    // near-lattice splits its degenerate vertices into) and restore exact linear consistency,
+    // sum_J B_J = 0 and sum_J X_J (x) B_J = I, by the least-norm correction B_J += L p_J
+    keep.assign(n, 1);
+    if (prune_tol > 0.0) {
+      double bmax = 0.0;
+      for (int c = 0; c < n; c++) {
+        const double *b = &B[3 * c];
+        bmax = MAX(bmax, b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+      }
+      const double lim = prune_tol * prune_tol * bmax;
+      int ndrop = 0;
+      for (int c = 0; c < n; c++) {
+        const double *b = &B[3 * c];
+        const bool small = b[0] * b[0] + b[1] * b[1] + b[2] * b[2] < lim;
+        if (small && !(store_shape && Nbuf[c] != 0.0)) {
+          keep[c] = 0;
+          ndrop++;
+        }
+      }
+      if (ndrop) {
+        Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+        Eigen::Matrix<double, 3, 4> Rm = Eigen::Matrix<double, 3, 4>::Zero();
+        for (int a = 0; a < dim; a++) Rm(a, a + 1) = 1.0;
+        for (int c = 0; c < n; c++) {
+          if (!keep[c]) continue;
+          const Eigen::Vector4d pc(1.0, cx[3 * c], cx[3 * c + 1], dim == 3 ? cx[3 * c + 2] : 0.0);
+          M += pc * pc.transpose();
+          const Eigen::Vector3d bc(B[3 * c], B[3 * c + 1], B[3 * c + 2]);
+          Rm -= bc * pc.transpose();
+        }
+        if (dim == 2) {
+          M(3, 3) = 1.0;    // z row/column unused in 2d
+          Rm(2, 3) = 0.0;
+        }
+        const Eigen::Matrix<double, 3, 4> Lm = Rm * M.inverse();
+        for (int c = 0; c < n; c++) {
+          if (!keep[c]) continue;
+          const Eigen::Vector4d pc(1.0, cx[3 * c], cx[3 * c + 1], dim == 3 ? cx[3 * c + 2] : 0.0);
+          const Eigen::Vector3d d = Lm * pc;
+          for (int a = 0; a < dim; a++) B[3 * c + a] += d(a);
+        }
+      }
+    }
     for (int c = 0; c < n; c++) {
       const double *b = &B[3 * c];
       const double nv = store_shape ? Nbuf[c] : 0.0;
+      if (!keep[c]) continue;
       if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0 && nv == 0.0) continue;
       pj.push_back(cidx[c]);
       pb.insert(pb.end(), b, b + 3);

@@ -74,8 +74,8 @@ void PairGSPH::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  double **x = atom->x;
-  double **f = atom->f;
+  const double *xx = atom->x[0];
+  double *ff = atom->f[0];
   double **defgrad = atom->smd_data_9;
   double **stress = atom->smd_stress;
   double *vfrac = atom->vfrac;
@@ -111,7 +111,48 @@ void PairGSPH::compute(int eflag, int vflag)
     if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
 
     double Fr[NF], Ft[NF], sig[6], psi = 0.0, dwp = 0.0;
-    ref->deformation(i, Fr);
+    {
+      // F_rel = sum_J (x_J - x_I) (x) B_IJ over flat arrays (one load less per partner)
+      const int *jp = pindex[i];
+      const double *b = bgrad[i];
+      const double xi0 = xx[3 * i], xi1 = xx[3 * i + 1], xi2 = xx[3 * i + 2];
+      double f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, f4 = 0.0, f5 = 0.0, f6 = 0.0, f7 = 0.0,
+             f8 = 0.0;
+      if (dim == 3) {
+        for (int k = 0; k < np; k++, b += 3) {
+          const double *xj = xx + 3 * jp[k];
+          const double d0 = xj[0] - xi0, d1 = xj[1] - xi1, d2 = xj[2] - xi2;
+          f0 += d0 * b[0];
+          f1 += d0 * b[1];
+          f2 += d0 * b[2];
+          f3 += d1 * b[0];
+          f4 += d1 * b[1];
+          f5 += d1 * b[2];
+          f6 += d2 * b[0];
+          f7 += d2 * b[1];
+          f8 += d2 * b[2];
+        }
+      } else {
+        for (int k = 0; k < np; k++, b += 3) {
+          const double *xj = xx + 3 * jp[k];
+          const double d0 = xj[0] - xi0, d1 = xj[1] - xi1;
+          f0 += d0 * b[0];
+          f1 += d0 * b[1];
+          f3 += d1 * b[0];
+          f4 += d1 * b[1];
+        }
+        f8 = 1.0;
+      }
+      Fr[0] = f0;
+      Fr[1] = f1;
+      Fr[2] = f2;
+      Fr[3] = f3;
+      Fr[4] = f4;
+      Fr[5] = f5;
+      Fr[6] = f6;
+      Fr[7] = f7;
+      Fr[8] = f8;
+    }
     mul3(Fr, facc[i], Ft);
     const int bad =
         mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
@@ -168,11 +209,19 @@ void PairGSPH::compute(int eflag, int vflag)
 
     const int *jp = pindex[i];
     const double *b = bgrad[i];
-    for (int k = 0; k < np; k++, b += 3) {
-      double *fj = f[jp[k]];
-      fj[0] -= P[0] * b[0] + P[1] * b[1] + P[2] * b[2];
-      fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
-      fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
+    if (dim == 3) {
+      for (int k = 0; k < np; k++, b += 3) {
+        double *fj = ff + 3 * jp[k];
+        fj[0] -= P[0] * b[0] + P[1] * b[1] + P[2] * b[2];
+        fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
+        fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
+      }
+    } else {
+      for (int k = 0; k < np; k++, b += 3) {
+        double *fj = ff + 3 * jp[k];
+        fj[0] -= P[0] * b[0] + P[1] * b[1];
+        fj[1] -= P[3] * b[0] + P[4] * b[1];
+      }
     }
     if (stab > 0.0)
       stabilize(i, mat->model->bulk_modulus() + 4.0 / 3.0 * mat->model->shear_modulus());
@@ -187,7 +236,7 @@ void PairGSPH::compute(int eflag, int vflag)
       if (eflag_global) eng_vdwl += e;
       if (eflag_atom) eatom[i] += e;
     }
-    const double size = std::pow(vcur, inv_dim);
+    const double size = (dim == 3) ? std::cbrt(vcur) : std::sqrt(vcur);
     dtmin = MIN(dtmin, size / mat->c0);
     jlo = MIN(jlo, Jr * det3(facc[i]));
     double dev = 0.0;
