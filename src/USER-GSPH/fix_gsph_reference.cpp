@@ -36,10 +36,10 @@ static constexpr int NF = 9;
 
 FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), kernel_style(UPDATED), integration(SCNI), every(100), adaptive(0.0),
-    listfactor(1.5), rcond_min(1.0e-8), list(nullptr), maxpartner(0), nmax_local(0),
+    listfactor(1.5), rcond_min(1.0e-12), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), prune_tol(0.0), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), prune_tol(0.0), nfallback_local(0), nfallback(0), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -107,7 +107,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 5;
   extvector = 0;
   comm_forward = 11;
   maxexchange_dynamic = 1;
@@ -475,6 +475,13 @@ void FixGSPHReference::build()
       status = GSPH::scni_gradients(dim, cell, nodes, radius[i],
                                     reinterpret_cast<double(*)[3]>(B.data()), *work);
       wi = cell.volume;
+      if (status == GSPH::MLS_TOO_FEW || status == GSPH::MLS_ILL_CONDITIONED) {
+        // a face centroid of a badly distorted surface cell cannot be fitted: this particle
+        // takes the MLS gradient at its own position (still linearly exact), counted
+        status = GSPH::nodal_gradients(dim, origin, nodes, radius[i],
+                                       reinterpret_cast<double(*)[3]>(B.data()), *work);
+        if (status == GSPH::MLS_OK) nfallback_local++;
+      }
     } else {
       status = GSPH::nodal_gradients(dim, origin, nodes, radius[i],
                                      reinterpret_cast<double(*)[3]>(B.data()), *work);
@@ -558,6 +565,16 @@ void FixGSPHReference::build()
     }
   }
 
+  bigint nfb = nfallback_local, nfb_all = 0;
+  MPI_Allreduce(&nfb, &nfb_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  nfallback_local = 0;
+  if (nfb_all > 0) {
+    nfallback += nfb_all;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "fix gsph/reference: {} particle(s) used the nodal gradient at step {} "
+                     "(SCNI quadrature points of distorted surface cells not fittable)\n",
+                     nfb_all, update->ntimestep);
+  }
   int maxlocal = 0;
   for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, off[i + 1] - off[i]);
   int maxall = 0;
@@ -831,7 +848,8 @@ double FixGSPHReference::compute_vector(int n)
   if (n == 0) return static_cast<double>(nresets);
   if (n == 1) return reset_time;
   if (n == 2) return static_cast<double>(maxpartner);
-  return maxdev;
+  if (n == 3) return maxdev;
+  return static_cast<double>(nfallback);
 }
 
 /* ---------------------------------------------------------------------- */

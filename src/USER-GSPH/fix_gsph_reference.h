@@ -89,7 +89,8 @@ class FixGSPHReference : public Fix {
   int store_shape;     // keep N_J(X_I) per partner (for pair stabilization)
   double **nshape;
   double **dacc;       // non-affine deviation carried over resets (stabilization)
-  double prune_tol;    // drop partners with |B_IJ| below this fraction of the largest
+  double prune_tol;
+  bigint nfallback_local, nfallback;    // particles that fell back to the nodal gradient    // drop partners with |B_IJ| below this fraction of the largest
   GSPH::SmoothingWork *work;
   std::vector<double> buf_B, buf_pb, buf_pn;
   std::vector<int> buf_off, buf_pj;
