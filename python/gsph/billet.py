@@ -1,7 +1,7 @@
 """Rubber billet compression (paper §5.1): 2D plane strain between rigid sticking platens."""
 import numpy as np
 
-from .geometry import lattice_2d, write_gsph_data, write_smd_data
+from .geometry import shot_commands, lattice_2d, write_gsph_data, write_smd_data
 
 L, E, NU, RHO = 2.54, 1.0, 0.49, 1.0
 SPEED = 0.05          # closing speed of the platens together (each moves SPEED/2)
@@ -60,11 +60,11 @@ boundary f f p
 atom_style gsph
 atom_modify map array
 neighbor {0.3 * R:.9g} bin
-neigh_modify every 1 delay 0 check yes
+neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
-pair_style gsph cutfactor 12.0{stab}
+pair_style gsph cutfactor 6.0{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 12.0{shape}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 6.0{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 fix bot all gsph/wall y lo 0.0 vel {v} {platen}
@@ -92,17 +92,6 @@ run 10000000
 DUMP_STRAINS = (0.25, 0.5, 0.9)
 
 
-def _shot_commands(times, tnow):
-    """Variable noshot = 0 exactly on the first step at or past each of `times`: fix tshot
-    evaluates the test at the end of a step while fix tprev, defined after it, still holds the
-    time of the previous step; the dump (output comes after all fixes) reads f_tshot."""
-    hits = "||".join(f"(v_tnow>={t:.9g}&&f_tprev<{t:.9g})" for t in times)
-    return f"""variable tnow equal {tnow}
-variable shot equal {hits}
-fix tshot all ave/time 1 1 1 v_shot
-fix tprev all ave/time 1 1 1 v_tnow
-variable noshot equal f_tshot<0.5"""
-
 
 def dump_commands(jcol, tnow="time", last_every=50):
     """config.dump: one frame on the first step at or past each average strain of DUMP_STRAINS
@@ -110,7 +99,7 @@ def dump_commands(jcol, tnow="time", last_every=50):
     steps (kept: one file), i.e. where a run stopped. Columns: id x y z J. The TIME item is wrong
     for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step column."""
     fmt = "format float %.7g"
-    return f"""{_shot_commands([e * L / SPEED for e in DUMP_STRAINS], tnow)}
+    return f"""{shot_commands([e * L / SPEED for e in DUMP_STRAINS], tnow)}
 dump cfg all custom 1 config.dump id x y z {jcol}
 dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
 dump last all custom {last_every} last.*.dump id x y z {jcol}

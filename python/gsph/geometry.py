@@ -76,3 +76,15 @@ def write_smd_data(path, pts, volume, mass, kradius, cradius, box, types=None):
             f.write(f"{i + 1} {types[i]} 1 {volume:.17g} {mass:.17g} {kradius:.17g} "
                     f"{cradius:.17g} {p[0]:.17g} {p[1]:.17g} {p[2]:.17g} "
                     f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n")
+
+
+def shot_commands(times, tnow):
+    """Variable noshot = 0 exactly on the first step at or past each of `times`: fix tshot
+    evaluates the test at the end of a step while fix tprev, defined after it, still holds the
+    time of the previous step; the dump (output comes after all fixes) reads f_tshot."""
+    hits = "||".join(f"(v_tnow>={t:.9g}&&f_tprev<{t:.9g})" for t in times)
+    return f"""variable tnow equal {tnow}
+variable shot equal {hits}
+fix tshot all ave/time 1 1 1 v_shot
+fix tprev all ave/time 1 1 1 v_tnow
+variable noshot equal f_tshot<0.5"""

@@ -1,7 +1,7 @@
 """Taylor bar impact (paper §5.2): copper-like bar onto a rigid frictionless wall."""
 import numpy as np
 
-from .geometry import cylinder, write_gsph_data, write_smd_data
+from .geometry import shot_commands, cylinder, write_gsph_data, write_smd_data
 
 # problem data (SI)
 L0, R0, V0 = 32.4e-3, 3.2e-3, 227.0
@@ -58,7 +58,7 @@ atom_style gsph
 atom_modify map array
 comm_modify vel yes
 neighbor {0.3 * R:.9g} bin
-neigh_modify every 1 delay 0 check yes
+neigh_modify every 1 delay 0 check yes one 20000 page 400000
 read_data bar.data
 velocity all set 0 0 {-V0} units box
 pair_style gsph cutfactor 3.0{stab}
@@ -91,22 +91,11 @@ write_dump all custom final.dump id x y z c_pa modify sort id colname 5 epsp
 DUMP_TIMES = (12e-6,)     # intermediate check (anchors.md: foot radius ~5.45 mm); final: final.dump
 
 
-def _shot_commands(times, tnow):
-    """Variable noshot = 0 exactly on the first step at or past each of `times`: fix tshot
-    evaluates the test at the end of a step while fix tprev, defined after it, still holds the
-    time of the previous step; the dump (output comes after all fixes) reads f_tshot."""
-    hits = "||".join(f"(v_tnow>={t:.9g}&&f_tprev<{t:.9g})" for t in times)
-    return f"""variable tnow equal {tnow}
-variable shot equal {hits}
-fix tshot all ave/time 1 1 1 v_shot
-fix tprev all ave/time 1 1 1 v_tnow
-variable noshot equal f_tshot<0.5"""
-
 
 def dump_commands(pcol, tnow="time"):
     """config.dump: one frame (id x y z epsp) on the first step at or past each of DUMP_TIMES
     (see _shot_commands)."""
-    return f"""{_shot_commands(DUMP_TIMES, tnow)}
+    return f"""{shot_commands(DUMP_TIMES, tnow)}
 dump cfg all custom 1 config.dump id x y z {pcol}
 dump_modify cfg skip v_noshot sort id colname 5 epsp time yes format float %.7g
 """

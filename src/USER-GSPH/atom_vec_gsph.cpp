@@ -8,6 +8,8 @@
 #include "atom.h"
 #include "error.h"
 
+#include "gsph_tensor.h"
+
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -20,19 +22,69 @@ static constexpr int NSTRESS = 6;
 namespace {
 // names understood by compute property/atom (and so by dump custom through c_ID[*])
 enum {
-  X0, Y0, Z0, VREF, VOL, SUPPORT, RHO, FXX, FXY, FXZ, FYX, FYY, FYZ, FZX, FZY, FZZ, JDET,
-  SXX, SYY, SZZ, SXY, SXZ, SYZ, SEQ, PRESSURE, EPSP, EPSP_RATE, TEMP, DAMAGE, BODY
+  X0,
+  Y0,
+  Z0,
+  VREF,
+  VOL,
+  SUPPORT,
+  RHO,
+  FXX,
+  FXY,
+  FXZ,
+  FYX,
+  FYY,
+  FYZ,
+  FZX,
+  FZY,
+  FZZ,
+  JDET,
+  SXX,
+  SYY,
+  SZZ,
+  SXY,
+  SXZ,
+  SYZ,
+  SEQ,
+  PRESSURE,
+  EPSP,
+  EPSP_RATE,
+  TEMP,
+  DAMAGE,
+  BODY
 };
 const std::map<std::string, int> &property_names()
 {
-  static const std::map<std::string, int> names = {
-      {"x0", X0},       {"y0", Y0},        {"z0", Z0},   {"vref", VREF}, {"vol", VOL},
-      {"support", SUPPORT}, {"rho", RHO},  {"Fxx", FXX}, {"Fxy", FXY},   {"Fxz", FXZ},
-      {"Fyx", FYX},     {"Fyy", FYY},      {"Fyz", FYZ}, {"Fzx", FZX},   {"Fzy", FZY},
-      {"Fzz", FZZ},     {"J", JDET},       {"sxx", SXX}, {"syy", SYY},   {"szz", SZZ},
-      {"sxy", SXY},     {"sxz", SXZ},      {"syz", SYZ}, {"seq", SEQ},   {"pressure", PRESSURE},
-      {"epsp", EPSP},   {"epsp_rate", EPSP_RATE},        {"temp", TEMP}, {"damage", DAMAGE},
-      {"body", BODY}};
+  static const std::map<std::string, int> names = {{"x0", X0},
+                                                   {"y0", Y0},
+                                                   {"z0", Z0},
+                                                   {"vref", VREF},
+                                                   {"vol", VOL},
+                                                   {"support", SUPPORT},
+                                                   {"rho", RHO},
+                                                   {"Fxx", FXX},
+                                                   {"Fxy", FXY},
+                                                   {"Fxz", FXZ},
+                                                   {"Fyx", FYX},
+                                                   {"Fyy", FYY},
+                                                   {"Fyz", FYZ},
+                                                   {"Fzx", FZX},
+                                                   {"Fzy", FZY},
+                                                   {"Fzz", FZZ},
+                                                   {"J", JDET},
+                                                   {"sxx", SXX},
+                                                   {"syy", SYY},
+                                                   {"szz", SZZ},
+                                                   {"sxy", SXY},
+                                                   {"sxz", SXZ},
+                                                   {"syz", SYZ},
+                                                   {"seq", SEQ},
+                                                   {"pressure", PRESSURE},
+                                                   {"epsp", EPSP},
+                                                   {"epsp_rate", EPSP_RATE},
+                                                   {"temp", TEMP},
+                                                   {"damage", DAMAGE},
+                                                   {"body", BODY}};
   return names;
 }
 }    // namespace
@@ -183,14 +235,13 @@ void AtomVecGSPH::pack_property_atom(int index, double *buf, int nvalues, int gr
         v = rho[i];
         break;
       case JDET:
-        v = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-            F[2] * (F[3] * F[7] - F[4] * F[6]);
+        v = GSPH::det3(F);
         break;
       case SEQ: {
         const double p = (s[0] + s[1] + s[2]) / 3.0;
         const double d0 = s[0] - p, d1 = s[1] - p, d2 = s[2] - p;
-        v = std::sqrt(1.5 * (d0 * d0 + d1 * d1 + d2 * d2 +
-                             2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])));
+        v = std::sqrt(
+            1.5 * (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])));
         break;
       }
       case PRESSURE:

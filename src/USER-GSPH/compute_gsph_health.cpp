@@ -8,8 +8,8 @@
 #include "atom.h"
 #include "domain.h"
 #include "error.h"
-#include "memory.h"
 #include "force.h"
+#include "memory.h"
 #include "neigh_list.h"
 #include "neigh_request.h"
 #include "neighbor.h"
@@ -17,6 +17,8 @@
 #include "update.h"
 
 #include <Eigen/Dense>
+
+#include "gsph_tensor.h"
 
 #include <cmath>
 #include <vector>
@@ -30,7 +32,8 @@ using namespace LAMMPS_NS;
 ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), spacing(0.0), list(nullptr)
 {
-  if (narg != 4) error->all(FLERR, "Illegal compute gsph/health command: compute ID group gsph/health spacing");
+  if (narg != 4)
+    error->all(FLERR, "Illegal compute gsph/health command: compute ID group gsph/health spacing");
   spacing = utils::numeric(FLERR, arg[3], false, lmp);
   if (spacing <= 0.0) error->all(FLERR, 3, "Compute gsph/health: spacing must be > 0");
   vector_flag = 1;
@@ -43,7 +46,8 @@ ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
 
 void ComputeGSPHHealth::init()
 {
-  if (!force->pair) error->all(FLERR, "Compute gsph/health needs a pair style (for the ghost cutoff)");
+  if (!force->pair)
+    error->all(FLERR, "Compute gsph/health needs a pair style (for the ghost cutoff)");
   if (2.0 * spacing > force->pair->cutforce)
     error->all(FLERR, "Compute gsph/health: spacing {} exceeds the pair cutoff {}", spacing,
                force->pair->cutforce);
@@ -115,8 +119,7 @@ void ComputeGSPHHealth::compute_vector()
     if (!ok) nbad += 1.0;
     if (atom->smd_data_9_flag) {
       const double *F = atom->smd_data_9[i];
-      const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-          F[2] * (F[3] * F[7] - F[4] * F[6]);
+      const double J = GSPH::det3(F);
       if (!std::isfinite(J)) nbad += 1.0;
       jlo = MIN(jlo, J);
       jhi = MAX(jhi, J);

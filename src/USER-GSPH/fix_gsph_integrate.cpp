@@ -28,7 +28,8 @@ FixGSPHIntegrate::FixGSPHIntegrate(LAMMPS *lmp, int narg, char **arg) :
   if (!atom->rmass_flag) error->all(FLERR, "Fix gsph/integrate requires per-atom masses");
   int iarg = 3;
   while (iarg < narg) {
-    if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix gsph/integrate ") + arg[iarg], error);
+    if (iarg + 2 > narg)
+      utils::missing_cmd_args(FLERR, std::string("fix gsph/integrate ") + arg[iarg], error);
     if (strcmp(arg[iarg], "cfl") == 0) {
       cfl = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (cfl <= 0.0 || cfl > 1.0)

@@ -51,7 +51,8 @@ FixGSPHMaterial::FixGSPHMaterial(LAMMPS *lmp, int narg, char **arg) :
     params.emplace_back(key, value);
     if (key == "Tr" && temp0 == 0.0) temp0 = value;
   }
-  if (rho0 <= 0.0) error->all(FLERR, "Fix gsph/material {}: missing required keyword rho", modelname);
+  if (rho0 <= 0.0)
+    error->all(FLERR, "Fix gsph/material {}: missing required keyword rho", modelname);
 
   std::string err;
   model = GSPH::create_material(modelname, params, err);
@@ -114,7 +115,8 @@ void FixGSPHMaterial::setup_pre_force(int)
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (rmass[i] < 0.0) error->one(FLERR, "GSPH atom {} has negative mass {}", atom->tag[i], rmass[i]);
+    if (rmass[i] < 0.0)
+      error->one(FLERR, "GSPH atom {} has negative mass {}", atom->tag[i], rmass[i]);
     if (!(vfrac[i] > 0.0))
       error->one(FLERR, "GSPH atom {} has volume {}: set a positive volume (set ... volume)",
                  atom->tag[i], vfrac[i]);

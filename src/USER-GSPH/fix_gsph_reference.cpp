@@ -20,6 +20,7 @@
 
 #include "gsph_mls.h"
 #include "gsph_smoothing.h"
+#include "gsph_tensor.h"
 
 #include <Eigen/Dense>
 
@@ -39,7 +40,8 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     listfactor(1.5), rcond_min(1.0e-12), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr), dacc(nullptr), prune_tol(0.0), nfallback_local(0), nfallback(0), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr),
+    dacc(nullptr), prune_tol(0.0), nfallback_local(0), nfallback(0), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -57,8 +59,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(val, "eulerian") == 0)
         kernel_style = EULERIAN;
       else
-        error->all(FLERR, iarg + 1, "Fix gsph/reference: unknown kernel {}: use updated, total "
-                   "or eulerian", val);
+        error->all(FLERR, iarg + 1,
+                   "Fix gsph/reference: unknown kernel {}: use updated, total "
+                   "or eulerian",
+                   val);
     } else if (kw == "integration") {
       if (strcmp(val, "scni") == 0)
         integration = SCNI;
@@ -260,13 +264,9 @@ void FixGSPHReference::reset_reference()
     if (!(atom->mask[i] & groupbit) || npartner[i] == 0) continue;
     double Fr[NF], Fn[NF];
     deformation(i, Fr);
-    const double *Fa = facc[i];
-    for (int a = 0; a < 3; a++)
-      for (int c = 0; c < 3; c++)
-        Fn[3 * a + c] = Fr[3 * a] * Fa[c] + Fr[3 * a + 1] * Fa[3 + c] + Fr[3 * a + 2] * Fa[6 + c];
+    GSPH::mul3(Fr, facc[i], Fn);
     for (int k = 0; k < NF; k++) facc[i][k] = Fn[k];
-    const double J = Fr[0] * (Fr[4] * Fr[8] - Fr[5] * Fr[7]) -
-        Fr[1] * (Fr[3] * Fr[8] - Fr[5] * Fr[6]) + Fr[2] * (Fr[3] * Fr[7] - Fr[4] * Fr[6]);
+    const double J = GSPH::det3(Fr);
     if (!(J > 0.0))
       error->one(FLERR, "Fix gsph/reference: atom {} has det(F) = {} at the reference reset",
                  atom->tag[i], J);
@@ -392,7 +392,9 @@ void FixGSPHReference::build()
       cvol.push_back(vfrac[j]);
       cR.push_back(radius[j]);
       cE.push_back(ext[j]);
-      if (metric) cG.insert(cG.end(), &Gall[9 * static_cast<size_t>(j)], &Gall[9 * static_cast<size_t>(j)] + 9);
+      if (metric)
+        cG.insert(cG.end(), &Gall[9 * static_cast<size_t>(j)],
+                  &Gall[9 * static_cast<size_t>(j)] + 9);
       cidx.push_back(j);
     };
     add(i);
@@ -412,8 +414,7 @@ void FixGSPHReference::build()
       rjmax = MAX(rjmax, ext[j]);
     }
     int n = static_cast<int>(cidx.size());
-    GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
-                         cR.data(),
+    GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(), cR.data(),
                          metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
     B.assign(3 * static_cast<size_t>(n), 0.0);
     const double origin[3] = {0.0, 0.0, 0.0};
@@ -423,15 +424,10 @@ void FixGSPHReference::build()
       // surface cells are bounded by the deformed initial cell F_acc (cube of the initial
       // spacing), which is exact on a lattice and follows the material afterwards
       const double *Fa = facc[i];
-      const double detF = Fa[0] * (Fa[4] * Fa[8] - Fa[5] * Fa[7]) -
-          Fa[1] * (Fa[3] * Fa[8] - Fa[5] * Fa[6]) + Fa[2] * (Fa[3] * Fa[7] - Fa[4] * Fa[6]);
+      const double detF = GSPH::det3(Fa);
       const double s0 = std::pow(vfrac[i] / detF, 1.0 / dim);
-      const double id = 1.0 / detF;
-      const double Finv[9] = {(Fa[4] * Fa[8] - Fa[5] * Fa[7]) * id, (Fa[2] * Fa[7] - Fa[1] * Fa[8]) * id,
-                              (Fa[1] * Fa[5] - Fa[2] * Fa[4]) * id, (Fa[5] * Fa[6] - Fa[3] * Fa[8]) * id,
-                              (Fa[0] * Fa[8] - Fa[2] * Fa[6]) * id, (Fa[2] * Fa[3] - Fa[0] * Fa[5]) * id,
-                              (Fa[3] * Fa[7] - Fa[4] * Fa[6]) * id, (Fa[1] * Fa[6] - Fa[0] * Fa[7]) * id,
-                              (Fa[0] * Fa[4] - Fa[1] * Fa[3]) * id};
+      double Finv[9];
+      GSPH::inv3(Fa, Finv);
       GSPH::VoronoiCell &cell = cellbuf;
       status = GSPH::voronoi_cell_deformed(dim, origin, n - 1,
                                            reinterpret_cast<const double(*)[3]>(cx.data() + 3),
@@ -477,9 +473,34 @@ void FixGSPHReference::build()
       wi = cell.volume;
       if (status == GSPH::MLS_TOO_FEW || status == GSPH::MLS_ILL_CONDITIONED) {
         // a face centroid of a badly distorted surface cell cannot be fitted: this particle
-        // takes the MLS gradient at its own position (still linearly exact), counted
-        status = GSPH::nodal_gradients(dim, origin, nodes, radius[i],
-                                       reinterpret_cast<double(*)[3]>(B.data()), *work);
+        // takes the MLS gradient at its own position (still linearly exact), with the
+        // supports of its candidates widened for this one fit if even that is degenerate
+        // (all candidates again, not only those that reach the faces); counted and logged
+        cx.clear();
+        cvol.clear();
+        cR.clear();
+        cE.clear();
+        cG.clear();
+        cidx.clear();
+        add(i);
+        for (int jj = 0; jj < jnum; jj++) {
+          const int j = jlist[jj] & NEIGHMASK;
+          if (!(mask[j] & groupbit)) continue;
+          const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
+          const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
+          if (dx * dx + dy * dy + dz * dz < cut2) add(j);
+        }
+        n = static_cast<int>(cidx.size());
+        nodes = GSPH::MLSNodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
+                               cR.data(),
+                               metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
+        B.assign(3 * static_cast<size_t>(n), 0.0);
+        for (int widen = 0; widen < 4; widen++) {
+          status = GSPH::nodal_gradients(dim, origin, nodes, radius[i] * (1 << widen),
+                                         reinterpret_cast<double(*)[3]>(B.data()), *work);
+          if (status == GSPH::MLS_OK) break;
+          for (int c = 0; c < n; c++) cR[c] = MIN(2.0 * cR[c], cutlist);
+        }
         if (status == GSPH::MLS_OK) nfallback_local++;
       }
     } else {
@@ -503,8 +524,8 @@ void FixGSPHReference::build()
     if (store_shape) {
       Nbuf.assign(n, 0.0);
       double rc = 0.0;
-      const int st = GSPH::mls_shape(dim, origin, nodes, radius[i], Nbuf.data(), nullptr, &rc,
-                                     rcond_min);
+      const int st =
+          GSPH::mls_shape(dim, origin, nodes, radius[i], Nbuf.data(), nullptr, &rc, rcond_min);
       if (st != GSPH::MLS_OK)
         error->one(FLERR, "Fix gsph/reference: MLS shape functions at atom {} failed (code {})",
                    tag[i], st);
@@ -571,7 +592,8 @@ void FixGSPHReference::build()
   if (nfb_all > 0) {
     nfallback += nfb_all;
     if (comm->me == 0)
-      utils::logmesg(lmp, "fix gsph/reference: {} particle(s) used the nodal gradient at step {} "
+      utils::logmesg(lmp,
+                     "fix gsph/reference: {} particle(s) used the nodal gradient at step {} "
                      "(SCNI quadrature points of distorted surface cells not fittable)\n",
                      nfb_all, update->ntimestep);
   }
@@ -617,11 +639,12 @@ void FixGSPHReference::resolve()
     for (int k = 0; k < npartner[i]; k++) {
       int j = atom->map(partner[i][k]);
       if (j < 0)
-        error->one(FLERR,
-                   "Fix gsph/reference: partner {} of atom {} is no longer within the ghost cutoff: "
-                   "reset the reference more often (every/adaptive) or raise pair_style gsph "
-                   "cutfactor",
-                   partner[i][k], atom->tag[i]);
+        error->one(
+            FLERR,
+            "Fix gsph/reference: partner {} of atom {} is no longer within the ghost cutoff: "
+            "reset the reference more often (every/adaptive) or raise pair_style gsph "
+            "cutfactor",
+            partner[i][k], atom->tag[i]);
       pindex[i][k] = domain->closest_image(i, j);
     }
   }
@@ -857,6 +880,7 @@ double FixGSPHReference::compute_vector(int n)
 double FixGSPHReference::memory_usage()
 {
   const double nmax = atom->nmax;
-  return nmax * (sizeof(int) + maxpartner * (sizeof(tagint) + sizeof(int) + 3 * sizeof(double)) +
-                 (NF + 1) * sizeof(double));
+  return nmax *
+      (sizeof(int) + maxpartner * (sizeof(tagint) + sizeof(int) + 3 * sizeof(double)) +
+       (NF + 1) * sizeof(double));
 }

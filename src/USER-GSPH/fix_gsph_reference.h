@@ -65,8 +65,8 @@ class FixGSPHReference : public Fix {
 
  protected:
   int kernel_style, integration, every;
-  double adaptive;        // reset when max |F_rel - I| exceeds this (0 = off)
-  double listfactor;      // candidate search radius = listfactor * max support radius
+  double adaptive;      // reset when max |F_rel - I| exceeds this (0 = off)
+  double listfactor;    // candidate search radius = listfactor * max support radius
   double rcond_min;
   class NeighList *list;
 
@@ -84,13 +84,14 @@ class FixGSPHReference : public Fix {
   bigint nresets;
   double reset_time;
   double cutlist, rcap;
-  double *r0;          // initial support radius of the atom
+  double *r0;    // initial support radius of the atom
   int grow_support;
-  int store_shape;     // keep N_J(X_I) per partner (for pair stabilization)
+  int store_shape;    // keep N_J(X_I) per partner (for pair stabilization)
   double **nshape;
-  double **dacc;       // non-affine deviation carried over resets (stabilization)
+  double **dacc;    // non-affine deviation carried over resets (stabilization)
   double prune_tol;
-  bigint nfallback_local, nfallback;    // particles that fell back to the nodal gradient    // drop partners with |B_IJ| below this fraction of the largest
+  bigint nfallback_local,
+      nfallback;    // particles that fell back to the nodal gradient    // drop partners with |B_IJ| below this fraction of the largest
   GSPH::SmoothingWork *work;
   std::vector<double> buf_B, buf_pb, buf_pn;
   std::vector<int> buf_off, buf_pj;

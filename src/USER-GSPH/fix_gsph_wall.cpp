@@ -12,6 +12,8 @@
 #include "memory.h"
 #include "update.h"
 
+#include "gsph_tensor.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -27,7 +29,8 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
     captured(nullptr)
 {
   if (narg < 6) utils::missing_cmd_args(FLERR, "fix gsph/wall", error);
-  if (!atom->smd_data_9_flag || !atom->rho_flag) error->all(FLERR, "Fix gsph/wall requires atom_style gsph");
+  if (!atom->smd_data_9_flag || !atom->rho_flag)
+    error->all(FLERR, "Fix gsph/wall requires atom_style gsph");
   if (strcmp(arg[3], "x") == 0)
     dir = 0;
   else if (strcmp(arg[3], "y") == 0)
@@ -127,12 +130,13 @@ double FixGSPHWall::offset(int i) const
 {
   const double *F = atom->smd_data_9[i];
   const double Fa = fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) + fabs(F[3 * dir + 2]);
-  const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-      F[2] * (F[3] * F[7] - F[4] * F[6]);
+  const double J = GSPH::det3(F);
   // initial volume from the reference volume and the deformation up to now
-  const double v0 = (J > 0.0 && atom->rho[i] > 0.0) ? atom->rmass[i] / (atom->rho[i] * J) : atom->vfrac[i];
+  const double v0 = (J > 0.0 && atom->rho[i] > 0.0) ? atom->rmass[i] / (atom->rho[i] * J)
+                                                    : atom->vfrac[i];
   const double s0 = std::pow(v0, 1.0 / domain->dimension);
-  return 0.5 * s0 * (domain->dimension == 2 && dir < 2 ? fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) : Fa);
+  return 0.5 * s0 *
+      (domain->dimension == 2 && dir < 2 ? fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) : Fa);
 }
 
 /* ----------------------------------------------------------------------

@@ -96,7 +96,8 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   // that follows the material at free surfaces (walls ids -7..-12)
   if (G) {
     for (int k = 0; k < dim; ++k) {
-      const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound, dim == 3 ? G[3 * k + 2] * bound : 0.0};
+      const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound,
+                           dim == 3 ? G[3 * k + 2] * bound : 0.0};
       if (!vc.nplane(g[0], g[1], g[2], 2.0, -7 - 2 * k)) return VORO_DEGENERATE;
       if (!vc.nplane(-g[0], -g[1], -g[2], 2.0, -8 - 2 * k)) return VORO_DEGENERATE;
     }
@@ -197,8 +198,8 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 }
 
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
-                          const double Finv[9], double half, VoronoiCell &cell,
-                          SmoothingWork &work, bool *surface)
+                          const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
+                          bool *surface)
 {
   // parallelepiped x = F y, |y|_inf <= h  <=>  |(1/h) F^-1 x|_inf <= 1; the box only has to
   // contain the loose parallelepiped (twice as large)

@@ -68,8 +68,7 @@ struct SmoothingWork {
 // Face centroids and normals are exact for the planar polygons, so the divergence theorem
 // holds to round-off: sum_f na_f = 0, sum_f c_f (x) na_f = volume * I.
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
-                 VoronoiCell &cell, SmoothingWork &work,
-                 const double *G = nullptr);
+                 VoronoiCell &cell, SmoothingWork &work, const double *G = nullptr);
 // Same, with a thread-local scratch.
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
                  VoronoiCell &cell);
@@ -85,8 +84,8 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // large; if that still clips them (free surface) they are rebuilt with the tight one, so
 // surface cells follow the material's deformation instead of an axis-aligned box.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
-                          const double Finv[9], double half, VoronoiCell &cell,
-                          SmoothingWork &work, bool *surface = nullptr);
+                          const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
+                          bool *surface = nullptr);
 
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
                           double bound_interior, double bound_surface, VoronoiCell &cell,

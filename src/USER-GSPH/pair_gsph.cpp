@@ -19,6 +19,7 @@
 
 #include "gsph_kernel.h"
 #include "gsph_material.h"
+#include "gsph_tensor.h"
 #include "gsph_version.h"
 
 #include <cmath>
@@ -29,26 +30,15 @@ using namespace LAMMPS_NS;
 static constexpr int NF = 9;
 static constexpr double BIG = 1.0e300;
 
-namespace {
-inline double det3(const double *F)
-{
-  return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-      F[2] * (F[3] * F[7] - F[4] * F[6]);
-}
-// C = A B for row-major 3x3
-inline void mul3(const double *A, const double *B, double *C)
-{
-  for (int a = 0; a < 3; a++)
-    for (int c = 0; c < 3; c++)
-      C[3 * a + c] = A[3 * a] * B[c] + A[3 * a + 1] * B[3 + c] + A[3 * a + 2] * B[6 + c];
-}
-}    // namespace
+using GSPH::det3;
+using GSPH::mul3;
 
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
-    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0),
-    wplastic(0.0), jmin(1.0), maxdev_local(0.0), eng_stab(0.0)
+    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), cut_global(0.0),
+    rmax(0.0), ref(nullptr), dt_stable(0.0), wplastic(0.0), jmin(1.0), maxdev_local(0.0),
+    eng_stab(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -161,18 +151,15 @@ void PairGSPH::compute(int eflag, int vflag)
                            reinterpret_cast<double(*)[6]>(sig), &psi, &dwp);
     const double Jr = det3(Fr);
     if (bad >= 0 || !(Jr > 0.0))
-      error->one(FLERR, "Pair gsph: atom {} has det(F) = {} (relative {}): the particle is inverted",
+      error->one(FLERR,
+                 "Pair gsph: atom {} has det(F) = {} (relative {}): the particle is inverted",
                  atom->tag[i], det3(Ft), Jr);
     for (int k = 0; k < NF; k++) defgrad[i][k] = Ft[k];
     for (int k = 0; k < 6; k++) stress[i][k] = sig[k];
 
     // first Piola-Kirchhoff stress w.r.t. the current reference: P = Jr sigma Fr^-T
-    const double iJ = 1.0 / Jr;
-    const double Ci[NF] = {(Fr[4] * Fr[8] - Fr[5] * Fr[7]) * iJ, (Fr[5] * Fr[6] - Fr[3] * Fr[8]) * iJ,
-                           (Fr[3] * Fr[7] - Fr[4] * Fr[6]) * iJ, (Fr[2] * Fr[7] - Fr[1] * Fr[8]) * iJ,
-                           (Fr[0] * Fr[8] - Fr[2] * Fr[6]) * iJ, (Fr[1] * Fr[6] - Fr[0] * Fr[7]) * iJ,
-                           (Fr[1] * Fr[5] - Fr[2] * Fr[4]) * iJ, (Fr[2] * Fr[3] - Fr[0] * Fr[5]) * iJ,
-                           (Fr[0] * Fr[4] - Fr[1] * Fr[3]) * iJ};    // Fr^-T, row-major
+    double Ci[NF];    // Fr^-T, row-major
+    GSPH::cof3(Fr, Jr, Ci);
     double S[NF] = {sig[0], sig[3], sig[4], sig[3], sig[1], sig[5], sig[4], sig[5], sig[2]};
     if (visc) {
       // bulk artificial viscosity (opt-in): q = rho l (q1 c |tr D| + q2 l (tr D)^2) in
@@ -249,8 +236,10 @@ void PairGSPH::compute(int eflag, int vflag)
   dt_stable = dtmin;
   jmin = jlo;
   wplastic += wp;
-  if (ref->adaptive > 0.0) MPI_Allreduce(&maxdev, &ref->maxdev, 1, MPI_DOUBLE, MPI_MAX, world);
-  else ref->maxdev = maxdev;
+  if (ref->adaptive > 0.0)
+    MPI_Allreduce(&maxdev, &ref->maxdev, 1, MPI_DOUBLE, MPI_MAX, world);
+  else
+    ref->maxdev = maxdev;
 
   if (vflag_fdotr) virial_fdotr_compute();
 }
@@ -366,7 +355,8 @@ void PairGSPH::init_style()
   if (visc && !comm->ghost_velocity)
     error->all(FLERR, "Pair gsph viscosity needs ghost velocities: use comm_modify vel yes");
   if (stab > 0.0 && !ref->store_shape)
-    error->all(FLERR, "Pair gsph stabilize needs the shape values: add 'shape yes' to fix "
+    error->all(FLERR,
+               "Pair gsph stabilize needs the shape values: add 'shape yes' to fix "
                "gsph/reference");
 
   // every particle with shape data needs exactly one material: fail at setup, not mid-run

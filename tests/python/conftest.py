@@ -17,11 +17,10 @@ def lmp_binary():
 
 
 def mpirun_env():
-    env = dict(os.environ)
-    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader",
-               OMPI_MCA_btl_vader_single_copy_mechanism="none")
-    return env
+    import sys
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph.runner import mpi_env
+    return mpi_env()
 
 
 def run_lmp(script_path, workdir, np=1, extra=(), timeout=600):
