@@ -9,9 +9,10 @@ source "$ROOT/.venv/gsph-env.sh"
 PY="$ROOT/.venv/bin/python"
 RUNS=0; [[ "${1:-}" == "--plot-only" ]] && { RUNS=1; shift; }
 OUT="${1:-/tmp/peers}"
-names=(billet-updated billet-updated-unstructured billet-total billet-eulerian billet-nodal billet-tlsph billet-ulsph)
+names=(billet-updated billet-updated-unstructured billet-total billet-eulerian billet-nodal
+  billet-updated-unstab billet-total-unstab billet-eulerian-unstab billet-nodal-unstab billet-tlsph billet-ulsph)
 if [[ $RUNS == 0 ]]; then
-  for v in updated total eulerian nodal tlsph ulsph; do
+  for v in updated total eulerian nodal updated-unstab total-unstab eulerian-unstab nodal-unstab tlsph ulsph; do
     (cd "$ROOT" && "$PY" -m gsph run billet --resolution coarse --variant "$v" --out "$OUT/billet-$v") || true
   done
   (cd "$ROOT" && "$PY" -m gsph run billet --resolution coarse --variant updated \

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from . import billet, taylor
-from .runner import loop_time, read_table, run_script
+from .runner import last_thermo_step, loop_time, read_table, run_script
 
 SCENES = {"taylor-bar": (taylor, "in.taylor"), "billet": (billet, "in.billet")}
 
@@ -23,7 +23,8 @@ def run(args):
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
     lt = loop_time(res.log)
-    steps = lt[1] if lt else 0
+    # a run stopped by an error has no 'Loop time': count its steps from the thermo output
+    steps = lt[1] if lt else last_thermo_step(res.log)
     loop_s = lt[0] if lt else res.wall_s
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
                "np": args.np, **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,

@@ -72,6 +72,21 @@ def loop_time(log: str):
     return None
 
 
+def last_thermo_step(log: str):
+    """Step of the last thermo line (for runs that stopped with an error: no 'Loop time')."""
+    step, inside = 0, False
+    for line in log.splitlines():
+        parts = line.split()
+        if parts[:1] == ["Step"]:
+            inside = True
+            continue
+        if inside and parts and parts[0].isdigit():
+            step = int(parts[0])
+        elif inside and parts and not parts[0].isdigit():
+            inside = False
+    return step
+
+
 def read_table(path: Path):
     """Rows of a `fix print` table (first line '# name ...')."""
     import numpy as np
