@@ -72,8 +72,8 @@ compute epmax all reduce max c_pa
 compute h all gsph/health {0.5 * min(dxy, dz):.9g}
 {common}
 variable epmax equal c_epmax
-fix out all print 20 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
-fix halt all halt 20 v_t > {T_END} error continue
+fix out all print 50 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
+fix halt all halt 50 v_t > {T_END} error continue
 {dump_commands("c_pa")}
 thermo 200
 thermo_style custom step time dt ke pe v_Lf v_rf c_epmax f_ref[1]
@@ -156,8 +156,8 @@ variable pe equal c_eisum
 variable epmax equal c_epmax
 variable ndel atom mol<0
 compute nd all reduce sum v_ndel
-fix out all print 20 "${{t}} ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_Jr) $(c_nd) $(step)" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin ndel step"
-fix halt all halt 20 v_t > {T_END} error continue
+fix out all print 50 "${{t}} ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_Jr) $(c_nd) $(step)" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin ndel step"
+fix halt all halt 50 v_t > {T_END} error continue
 {dump_commands("c_p", tnow="f_dtfix")}
 thermo 200
 thermo_style custom step f_dtfix dt ke v_Lf v_rf c_epmax

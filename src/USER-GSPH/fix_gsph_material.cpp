@@ -27,7 +27,7 @@ using namespace FixConst;
 ------------------------------------------------------------------------- */
 
 FixGSPHMaterial::FixGSPHMaterial(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), rho0(0.0), c0(0.0), temp0(0.0), heat(false), nhist(0), hist(nullptr)
+    Fix(lmp, narg, arg), rho0(0.0), c0(0.0), modulus(0.0), temp0(0.0), heat(false), nhist(0), hist(nullptr)
 {
   if (narg < 4) utils::missing_cmd_args(FLERR, "fix gsph/material", error);
   if (!atom->smd_data_9_flag || !atom->vfrac_flag)
@@ -58,6 +58,7 @@ FixGSPHMaterial::FixGSPHMaterial(LAMMPS *lmp, int narg, char **arg) :
   model = GSPH::create_material(modelname, params, err);
   if (!model) error->all(FLERR, "Fix gsph/material: {}", err);
   c0 = model->wave_speed(rho0);
+  modulus = model->bulk_modulus() + 4.0 / 3.0 * model->shear_modulus();
   heat = model->needs_temperature();
   nhist = model->nhistory();
 

@@ -48,6 +48,7 @@ class FixGSPHMaterial : public Fix {
   std::unique_ptr<GSPH::Material> model;
   double rho0;     // reference mass density
   double c0;       // elastic wave speed at rho0, for the stable time step
+  double modulus;    // K + 4/3 G: stiffness scale of the pair stabilization
   double temp0;    // initial temperature of models with heating/softening
   bool heat;       // model reads/writes the temperature
 

@@ -33,6 +33,91 @@ static constexpr double BIG = 1.0e300;
 using GSPH::det3;
 using GSPH::mul3;
 
+namespace {
+// One pass over a particle's partners gathers F_rel = sum (x_J - x_I) (x) B, and only when
+// switched on the velocity-gradient rate dF/dt (viscosity) and the approximant's deviation
+// sum N_J (x_J - x_I) (stabilization): effects that are off are compiled out of the loop.
+template <int DIM, bool VISC, bool STAB>
+void gather(int i, int np, const int *jp, const double *b, const double *nsh, const double *xx,
+            const double *vv, double *F, double *Fd, double *dn)
+{
+  const double *xi = xx + 3 * i;
+  const double *vi = vv ? vv + 3 * i : nullptr;
+  double f[9] = {0.0}, g[9] = {0.0}, e[3] = {0.0};
+  for (int k = 0; k < np; k++, b += 3) {
+    const int j3 = 3 * jp[k];
+    double d[DIM];
+    for (int a = 0; a < DIM; a++) d[a] = xx[j3 + a] - xi[a];
+    for (int a = 0; a < DIM; a++)
+      for (int c = 0; c < DIM; c++) f[3 * a + c] += d[a] * b[c];
+    if (VISC)
+      for (int a = 0; a < DIM; a++) {
+        const double dv = vv[j3 + a] - vi[a];
+        for (int c = 0; c < DIM; c++) g[3 * a + c] += dv * b[c];
+      }
+    if (STAB)
+      for (int a = 0; a < DIM; a++) e[a] += nsh[k] * d[a];
+  }
+  if (DIM == 2) f[8] = 1.0;
+  for (int k = 0; k < 9; k++) F[k] = f[k];
+  if (VISC)
+    for (int k = 0; k < 9; k++) Fd[k] = g[k];
+  if (STAB)
+    for (int a = 0; a < 3; a++) dn[a] = e[a];
+}
+
+// f_J -= P B_IJ, and with the stabilization f_J += k N_J d (f_I -= k d is done by the caller)
+template <int DIM, bool STAB>
+void scatter(int np, const int *jp, const double *b, const double *nsh, double *ff,
+             const double *P, double kk, const double *d)
+{
+  for (int k = 0; k < np; k++, b += 3) {
+    double *fj = ff + 3 * jp[k];
+    for (int a = 0; a < DIM; a++) {
+      double t = 0.0;
+      for (int c = 0; c < DIM; c++) t += P[3 * a + c] * b[c];
+      fj[a] -= t;
+    }
+    if (STAB) {
+      const double c = kk * nsh[k];
+      for (int a = 0; a < DIM; a++) fj[a] += c * d[a];
+    }
+  }
+}
+
+void gather_any(int dim, bool visc, bool stab, int i, int np, const int *jp, const double *b,
+                const double *nsh, const double *xx, const double *vv, double *F, double *Fd,
+                double *dn)
+{
+  if (dim == 3) {
+    if (visc)
+      stab ? gather<3, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+           : gather<3, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+    else
+      stab ? gather<3, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+           : gather<3, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+  } else {
+    if (visc)
+      stab ? gather<2, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+           : gather<2, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+    else
+      stab ? gather<2, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+           : gather<2, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+  }
+}
+
+void scatter_any(int dim, bool stab, int np, const int *jp, const double *b, const double *nsh,
+                 double *ff, const double *P, double kk, const double *d)
+{
+  if (dim == 3)
+    stab ? scatter<3, true>(np, jp, b, nsh, ff, P, kk, d)
+         : scatter<3, false>(np, jp, b, nsh, ff, P, kk, d);
+  else
+    stab ? scatter<2, true>(np, jp, b, nsh, ff, P, kk, d)
+         : scatter<2, false>(np, jp, b, nsh, ff, P, kk, d);
+}
+}    // namespace
+
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
@@ -65,6 +150,7 @@ void PairGSPH::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
 
   const double *xx = atom->x[0];
+  const double *vv = visc ? atom->v[0] : nullptr;
   double *ff = atom->f[0];
   double **defgrad = atom->smd_data_9;
   double **stress = atom->smd_stress;
@@ -78,7 +164,6 @@ void PairGSPH::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int dim = domain->dimension;
   const double dt = update->dt;
-  const double inv_dim = 1.0 / dim;
 
   const int *npartner = ref->npartner;
   int **pindex = ref->pindex;
@@ -100,49 +185,10 @@ void PairGSPH::compute(int eflag, int vflag)
       }
     if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
 
-    double Fr[NF], Ft[NF], sig[6], psi = 0.0, dwp = 0.0;
-    {
-      // F_rel = sum_J (x_J - x_I) (x) B_IJ over flat arrays (one load less per partner)
-      const int *jp = pindex[i];
-      const double *b = bgrad[i];
-      const double xi0 = xx[3 * i], xi1 = xx[3 * i + 1], xi2 = xx[3 * i + 2];
-      double f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, f4 = 0.0, f5 = 0.0, f6 = 0.0, f7 = 0.0,
-             f8 = 0.0;
-      if (dim == 3) {
-        for (int k = 0; k < np; k++, b += 3) {
-          const double *xj = xx + 3 * jp[k];
-          const double d0 = xj[0] - xi0, d1 = xj[1] - xi1, d2 = xj[2] - xi2;
-          f0 += d0 * b[0];
-          f1 += d0 * b[1];
-          f2 += d0 * b[2];
-          f3 += d1 * b[0];
-          f4 += d1 * b[1];
-          f5 += d1 * b[2];
-          f6 += d2 * b[0];
-          f7 += d2 * b[1];
-          f8 += d2 * b[2];
-        }
-      } else {
-        for (int k = 0; k < np; k++, b += 3) {
-          const double *xj = xx + 3 * jp[k];
-          const double d0 = xj[0] - xi0, d1 = xj[1] - xi1;
-          f0 += d0 * b[0];
-          f1 += d0 * b[1];
-          f3 += d1 * b[0];
-          f4 += d1 * b[1];
-        }
-        f8 = 1.0;
-      }
-      Fr[0] = f0;
-      Fr[1] = f1;
-      Fr[2] = f2;
-      Fr[3] = f3;
-      Fr[4] = f4;
-      Fr[5] = f5;
-      Fr[6] = f6;
-      Fr[7] = f7;
-      Fr[8] = f8;
-    }
+    double Fr[NF], Ft[NF], Fd[NF], dn[3], sig[6], psi = 0.0, dwp = 0.0;
+    const bool stab_on = stab > 0.0;
+    const double *nsh = stab_on ? ref->nshape[i] : nullptr;
+    gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
     mul3(Fr, facc[i], Ft);
     const int bad =
         mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
@@ -164,25 +210,12 @@ void PairGSPH::compute(int eflag, int vflag)
     if (visc) {
       // bulk artificial viscosity (opt-in): q = rho l (q1 c |tr D| + q2 l (tr D)^2) in
       // compression, with tr D = tr(dF_rel/dt F_rel^-1) from the same smoothed gradients
-      double **v = atom->v;
-      double Fd[NF] = {0.0};
-      const int *jv = pindex[i];
-      const double *bv = bgrad[i];
-      for (int k = 0; k < np; k++, bv += 3) {
-        const double *vj = v[jv[k]];
-        for (int a = 0; a < 3; a++) {
-          const double dv = vj[a] - v[i][a];
-          Fd[3 * a] += dv * bv[0];
-          Fd[3 * a + 1] += dv * bv[1];
-          Fd[3 * a + 2] += dv * bv[2];
-        }
-      }
       // tr(Fd Fr^-1) = sum_ab Fd_ab (Fr^-1)_ba = sum_ab Fd_ab Ci_ab  (Ci = Fr^-T)
       double trD = 0.0;
       for (int k = 0; k < NF; k++) trD += Fd[k] * Ci[k];
       if (trD < 0.0) {
         const double rhoc = rmass[i] / (Jr * vfrac[i]);
-        const double l = std::pow(Jr * vfrac[i], inv_dim);
+        const double l = (dim == 3) ? std::cbrt(Jr * vfrac[i]) : std::sqrt(Jr * vfrac[i]);
         const double q = rhoc * l * (visc_q1 * mat->c0 * (-trD) + visc_q2 * l * trD * trD);
         S[0] -= q;
         S[4] -= q;
@@ -194,24 +227,18 @@ void PairGSPH::compute(int eflag, int vflag)
     const double wJ = wvol[i] * Jr;
     for (int k = 0; k < NF; k++) P[k] *= wJ;
 
-    const int *jp = pindex[i];
-    const double *b = bgrad[i];
-    if (dim == 3) {
-      for (int k = 0; k < np; k++, b += 3) {
-        double *fj = ff + 3 * jp[k];
-        fj[0] -= P[0] * b[0] + P[1] * b[1] + P[2] * b[2];
-        fj[1] -= P[3] * b[0] + P[4] * b[1] + P[5] * b[2];
-        fj[2] -= P[6] * b[0] + P[7] * b[1] + P[8] * b[2];
-      }
-    } else {
-      for (int k = 0; k < np; k++, b += 3) {
-        double *fj = ff + 3 * jp[k];
-        fj[0] -= P[0] * b[0] + P[1] * b[1];
-        fj[1] -= P[3] * b[0] + P[4] * b[1];
-      }
+    double kk = 0.0, d[3] = {0.0, 0.0, 0.0};
+    if (stab_on) {
+      // d_I = x_I - sum_J N_J(X_I) x_J + d_acc (see the stabilization note below)
+      const double *da = ref->dacc[i];
+      for (int a = 0; a < 3; a++) d[a] = da[a] - dn[a];
+      const double vol = vfrac[i];
+      const double l2 = (dim == 3) ? std::cbrt(vol) * std::cbrt(vol) : vol;
+      kk = stab * mat->modulus * wvol[i] / l2;
+      for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
+      if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     }
-    if (stab > 0.0)
-      stabilize(i, mat->model->bulk_modulus() + 4.0 / 3.0 * mat->model->shear_modulus());
+    scatter_any(dim, stab_on, np, pindex[i], bgrad[i], nsh, ff, P, kk, d);
 
     // bookkeeping: density, energies, stable step, distortion since the reset
     const double vcur = Jr * vfrac[i];
@@ -252,29 +279,6 @@ void PairGSPH::compute(int eflag, int vflag)
    measures exactly those and vanishes for any affine motion (linear consistency).
    W = alpha/2 sum_I k_I |d_I|^2, k_I = M w_I / V_I^(2/d), M = K + 4/3 G.
 ------------------------------------------------------------------------- */
-
-void PairGSPH::stabilize(int i, double modulus)
-{
-  double **x = atom->x, **f = atom->f;
-  const int np = ref->npartner[i];
-  const int *jp = ref->pindex[i];
-  const double *nv = ref->nshape[i];
-  const double *da = ref->dacc[i];
-  double d[3] = {da[0], da[1], da[2]};
-  for (int k = 0; k < np; k++) {
-    const double *xj = x[jp[k]];
-    for (int a = 0; a < 3; a++) d[a] -= nv[k] * (xj[a] - x[i][a]);
-  }
-  const double vol = atom->vfrac[i];
-  const double kk = stab * modulus * ref->wvol[i] / std::pow(vol, 2.0 / domain->dimension);
-  for (int a = 0; a < 3; a++) f[i][a] -= kk * d[a];
-  for (int k = 0; k < np; k++) {
-    double *fj = f[jp[k]];
-    const double c = kk * nv[k];
-    for (int a = 0; a < 3; a++) fj[a] += c * d[a];
-  }
-  if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-}
 
 /* ---------------------------------------------------------------------- */
 

@@ -49,7 +49,6 @@ class PairGSPH : public Pair {
   double dt_stable, wplastic, jmin, maxdev_local, eng_stab;
 
   void allocate();
-  void stabilize(int, double);
 };
 
 }    // namespace LAMMPS_NS
