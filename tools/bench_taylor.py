@@ -23,6 +23,7 @@ JC = ("johnson_cook E 117e9 nu 0.35 A 0.4e9 B 0.1e9 n 1.0 C 0.01 m 1.0 eps0 1 Tr
       "Cp 385 chi 0.9 rho 8930 rate {r} soften {s} heat {h}")
 EFFECTS = [
     ("j2, no effects", {}),
+    ("j2, effects named but zero (viscosity 0 0)", {"visc0": True}),
     ("j2 + viscosity", {"visc": True}),
     ("j2 + stabilization", {"stab": True}),
     ("johnson_cook, rate/soften/heat off", {"mat": JC.format(r=0, s=0, h=0)}),
@@ -48,6 +49,8 @@ def effect_script(base, steps, dt, opts):
     if opts.get("stab"):
         s = s.replace("pair_style gsph cutfactor", "pair_style gsph stabilize 0.03 cutfactor")
         s = re.sub(r"(fix ref all gsph/reference [^\n]*)", r"\1 shape yes", s)
+    if opts.get("visc0"):
+        s = s.replace("pair_style gsph cutfactor", "pair_style gsph viscosity 0.0 0.0 cutfactor")
     if opts.get("visc"):
         s = s.replace("pair_style gsph cutfactor", "pair_style gsph viscosity 0.06 0.0 cutfactor")
     if opts.get("mat"):
@@ -65,7 +68,7 @@ def effect_script(base, steps, dt, opts):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--resolutions", nargs="+", default=["coarse", "medium"])
-    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--steps", type=int, default=1500)
     ap.add_argument("--out", default=str(ROOT / "results" / "bench" / "taylor"))
     ap.add_argument("--summary", default=str(ROOT / "examples" / "benchmarks" / "bench_taylor.md"))
     a = ap.parse_args()
@@ -95,9 +98,12 @@ def main():
         d = d0 / re.sub(r"\W+", "_", name)
         d.mkdir(exist_ok=True)
         (d / "bar.data").write_text((d0 / "bar.data").read_text())
-        lt, _ = run_lmp(d, effect_script(base, a.steps, dt, opts))
-        eff.append({"case": name, "loop_s": lt[0], "steps": lt[1],
-                    "particle_steps_per_s": lt[2] * lt[1] / lt[0]})
+        best = None
+        for _ in range(2):    # best of two: the machine is shared
+            lt, _ = run_lmp(d, effect_script(base, a.steps, dt, opts))
+            best = lt if best is None or lt[0] < best[0] else best
+        eff.append({"case": name, "loop_s": best[0], "steps": best[1],
+                    "particle_steps_per_s": best[2] * best[1] / best[0]})
     t0 = eff[0]["loop_s"]
     for e in eff:
         e["vs_j2_no_effects"] = e["loop_s"] / t0

@@ -211,3 +211,33 @@ def test_error_particle_without_material(lmp):
     script = script.replace("fix mat half_g", "group half_g type 1\nfix mat half_g")
     msg = _error_of(lmp, script + "run 1\n")
     assert "no fix gsph/material" in msg
+
+
+def test_error_material_keywords(lmp):
+    msg = _error_of(lmp, BLOCK + "fix mat all gsph/material j2 E 70e9 nu 0.3 H 1e8 rho 2700\n")
+    assert "sigma0" in msg
+    msg = _error_of(lmp, "fix mat2 all gsph/material neohookean E 1 nu 0.3\n")
+    assert "rho" in msg
+
+
+def test_write_data_after_deformation_reads_back(lmp, tmp_path):
+    """A data file written mid-run starts an undeformed body at the deformed positions."""
+    lmp.commands_string(BLOCK + SOLVER)
+    lmp.command("velocity all ramp vx 0 20.0 x 0 0.6 sum no units box")
+    lmp.command("run 10")
+    before = state(lmp, ["x", "vfrac", "rmass"])
+    lmp.command(f"write_data {tmp_path}/mid.data")
+    other = new_lmp()
+    try:
+        other.commands_string(f"""
+        units si
+        atom_style gsph
+        atom_modify map array
+        read_data {tmp_path}/mid.data
+        """)
+        after = state(other, ["x", "x0", "vfrac", "rmass"])
+        np.testing.assert_allclose(after["x"], before["x"], rtol=1e-12)
+        np.testing.assert_array_equal(after["x0"], after["x"])
+        assert_same(before, after, ["vfrac", "rmass"], rtol=1e-15)    # 17-digit text
+    finally:
+        other.close()
