@@ -4,6 +4,7 @@
 ------------------------------------------------------------------------- */
 
 #include "gsph_smoothing.h"
+#include "gsph_tensor.h"
 
 // voro++'s headers are not warning-clean; keep the project's warning flags useful
 #if defined(__GNUC__)
@@ -209,23 +210,9 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
     Gl[k] = 0.5 * Gt[k];
   }
   // |x_a| <= 2h * sum_b |F_ab|: compute F from F^-1 is not needed, bound by the vertices
+  if (!(std::fabs(det3(Finv)) > 0.0)) return VORO_BAD_INPUT;
   double F[9];
-  {
-    const double *A = Finv;
-    const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
-        A[2] * (A[3] * A[7] - A[4] * A[6]);
-    if (!(std::fabs(det) > 0.0)) return VORO_BAD_INPUT;
-    const double id = 1.0 / det;
-    F[0] = (A[4] * A[8] - A[5] * A[7]) * id;
-    F[1] = (A[2] * A[7] - A[1] * A[8]) * id;
-    F[2] = (A[1] * A[5] - A[2] * A[4]) * id;
-    F[3] = (A[5] * A[6] - A[3] * A[8]) * id;
-    F[4] = (A[0] * A[8] - A[2] * A[6]) * id;
-    F[5] = (A[2] * A[3] - A[0] * A[5]) * id;
-    F[6] = (A[3] * A[7] - A[4] * A[6]) * id;
-    F[7] = (A[1] * A[6] - A[0] * A[7]) * id;
-    F[8] = (A[0] * A[4] - A[1] * A[3]) * id;
-  }
+  inv3(Finv, F);
   double box = 0.0;
   for (int a = 0; a < dim; ++a) {
     double r = 0.0;
