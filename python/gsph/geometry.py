@@ -40,6 +40,14 @@ def cylinder(radius, length, n_radius):
     return pts, dx * scale, dz
 
 
+def _data_header(f, title, n, types, box, style):
+    """LAMMPS data file header up to the Atoms section of the given atom style."""
+    f.write(f"{title}\n\n{n} atoms\n{int(types.max())} atom types\n\n")
+    for k, ax in enumerate("xyz"):
+        f.write(f"{box[k][0]:.17g} {box[k][1]:.17g} {ax}lo {ax}hi\n")
+    f.write(f"\nAtoms # {style}\n\n")
+
+
 def write_gsph_data(path, pts, volume, mass, support, box, types=None, body=None, vel=None,
                     title="GSPH particles"):
     n = pts.shape[0]
@@ -49,10 +57,7 @@ def write_gsph_data(path, pts, volume, mass, support, box, types=None, body=None
     m = np.broadcast_to(mass, (n,))
     h = np.broadcast_to(support, (n,))
     with open(path, "w") as f:
-        f.write(f"{title}\n\n{n} atoms\n{int(types.max())} atom types\n\n")
-        for k, ax in enumerate("xyz"):
-            f.write(f"{box[k][0]:.17g} {box[k][1]:.17g} {ax}lo {ax}hi\n")
-        f.write("\nAtoms # gsph\n\n")
+        _data_header(f, title, n, types, box, "gsph")
         for i in range(n):
             f.write(f"{i + 1} {types[i]} {body[i]} {vol[i]:.17g} {m[i]:.17g} {h[i]:.17g} "
                     f"{pts[i, 0]:.17g} {pts[i, 1]:.17g} {pts[i, 2]:.17g}\n")
@@ -67,10 +72,7 @@ def write_smd_data(path, pts, volume, mass, kradius, cradius, box, types=None):
     n = pts.shape[0]
     types = np.ones(n, int) if types is None else types
     with open(path, "w") as f:
-        f.write(f"MACHDYN particles\n\n{n} atoms\n{int(types.max())} atom types\n\n")
-        for k, ax in enumerate("xyz"):
-            f.write(f"{box[k][0]:.17g} {box[k][1]:.17g} {ax}lo {ax}hi\n")
-        f.write("\nAtoms # smd\n\n")
+        _data_header(f, "MACHDYN particles", n, types, box, "smd")
         for i in range(n):
             p = pts[i]
             f.write(f"{i + 1} {types[i]} 1 {volume:.17g} {mass:.17g} {kradius:.17g} "

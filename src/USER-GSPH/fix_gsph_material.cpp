@@ -27,7 +27,8 @@ using namespace FixConst;
 ------------------------------------------------------------------------- */
 
 FixGSPHMaterial::FixGSPHMaterial(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), rho0(0.0), c0(0.0), modulus(0.0), temp0(0.0), heat(false), nhist(0), hist(nullptr)
+    Fix(lmp, narg, arg), rho0(0.0), c0(0.0), modulus(0.0), temp0(0.0), heat(false), nhist(0),
+    hist(nullptr)
 {
   if (narg < 4) utils::missing_cmd_args(FLERR, "fix gsph/material", error);
   if (!atom->smd_data_9_flag || !atom->vfrac_flag)

@@ -46,11 +46,11 @@ class FixGSPHMaterial : public Fix {
   double *history(int i) { return nhist ? hist[i] : nullptr; }
 
   std::unique_ptr<GSPH::Material> model;
-  double rho0;     // reference mass density
-  double c0;       // elastic wave speed at rho0, for the stable time step
+  double rho0;       // reference mass density
+  double c0;         // elastic wave speed at rho0, for the stable time step
   double modulus;    // K + 4/3 G: stiffness scale of the pair stabilization
-  double temp0;    // initial temperature of models with heating/softening
-  bool heat;       // model reads/writes the temperature
+  double temp0;      // initial temperature of models with heating/softening
+  bool heat;         // model reads/writes the temperature
 
  protected:
   int nhist;

@@ -19,6 +19,7 @@
 #include "update.h"
 
 #include "gsph_mls.h"
+#include "gsph_partners.h"
 #include "gsph_smoothing.h"
 #include "gsph_tensor.h"
 
@@ -158,11 +159,7 @@ void FixGSPHReference::init()
   if (modify->get_fix_by_style("^gsph/reference").size() > 1)
     error->all(FLERR, "Only one fix gsph/reference may be defined");
 
-  double rmax = 0.0, rone = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) rone = MAX(rone, r0[i] > 0.0 ? r0[i] : atom->radius[i]);
-  MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
-  cutlist = listfactor * rmax;
+  cutlist = listfactor * max_initial_radius();
   // a grown support must still leave room for the cell within the candidate radius
   rcap = 0.5 * cutlist;
   if (cutlist > force->pair->cutforce)
@@ -173,6 +170,20 @@ void FixGSPHReference::init()
 
   auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
   req->set_cutoff(cutlist);
+}
+
+/* ----------------------------------------------------------------------
+   largest initial support radius of the group (supports may have grown since): cutoffs set
+   from it are the same after a restart as in the uninterrupted run
+------------------------------------------------------------------------- */
+
+double FixGSPHReference::max_initial_radius() const
+{
+  double rone = 0.0, rmax = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) rone = MAX(rone, r0[i] > 0.0 ? r0[i] : atom->radius[i]);
+  MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  return rmax;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -219,39 +230,6 @@ void FixGSPHReference::pre_force(int)
 }
 
 /* ----------------------------------------------------------------------
-   F_rel = sum_J (x_J - x_I) (x) B_IJ; exact for affine motion since sum_J B_IJ = 0
-------------------------------------------------------------------------- */
-
-void FixGSPHReference::deformation(int i, double *F) const
-{
-  double **x = atom->x;
-  const double *xi = x[i];
-  double f[NF] = {0.0};
-  const int np = npartner[i];
-  const int *jp = pindex[i];
-  const double *b = bgrad[i];
-  for (int k = 0; k < np; k++, b += 3) {
-    const double *xj = x[jp[k]];
-    const double d0 = xj[0] - xi[0], d1 = xj[1] - xi[1], d2 = xj[2] - xi[2];
-    f[0] += d0 * b[0];
-    f[1] += d0 * b[1];
-    f[2] += d0 * b[2];
-    f[3] += d1 * b[0];
-    f[4] += d1 * b[1];
-    f[5] += d1 * b[2];
-    f[6] += d2 * b[0];
-    f[7] += d2 * b[1];
-    f[8] += d2 * b[2];
-  }
-  if (domain->dimension == 2) {
-    f[2] = f[5] = f[6] = f[7] = 0.0;
-    f[8] = 1.0;
-  }
-  if (np == 0) f[0] = f[4] = f[8] = 1.0;
-  for (int k = 0; k < NF; k++) F[k] = f[k];
-}
-
-/* ----------------------------------------------------------------------
    fold the deformation since the last reset into facc and the volumes
    (the paper's rule V <- det(F_rel) V), then rebuild at the current positions
 ------------------------------------------------------------------------- */
@@ -262,8 +240,10 @@ void FixGSPHReference::reset_reference()
   double *vfrac = atom->vfrac;
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || npartner[i] == 0) continue;
-    double Fr[NF], Fn[NF];
-    deformation(i, Fr);
+    // one pass gives F_rel and, with the stabilization, the approximant's deviation
+    double Fr[NF], Fn[NF], dn[3];
+    GSPH::gather_any(domain->dimension, false, store_shape, i, npartner[i], pindex[i], bgrad[i],
+                     store_shape ? nshape[i] : nullptr, atom->x[0], nullptr, Fr, nullptr, dn);
     GSPH::mul3(Fr, facc[i], Fn);
     for (int k = 0; k < NF; k++) facc[i][k] = Fn[k];
     const double J = GSPH::det3(Fr);
@@ -273,12 +253,8 @@ void FixGSPHReference::reset_reference()
     vfrac[i] *= J;
     // carry the non-affine nodal deviation over the reset, so the pair stabilization keeps
     // restoring spurious patterns that formed before it (the new reference would hide them)
-    if (store_shape) {
-      double **x = atom->x;
-      const int *jp = pindex[i];
-      for (int k = 0; k < npartner[i]; k++)
-        for (int a = 0; a < 3; a++) dacc[i][a] -= nshape[i][k] * (x[jp[k]][a] - x[i][a]);
-    }
+    if (store_shape)
+      for (int a = 0; a < 3; a++) dacc[i][a] -= dn[a];
     // the kernel support follows the largest stretch, so stretched regions keep enough
     // neighbours for a well-conditioned linear MLS fit
     if (grow_support == 1) {
@@ -373,18 +349,11 @@ void FixGSPHReference::build()
   pn.clear();
   const double cut2 = cutlist * cutlist;
   double rmax_seen = 0.0;
-  for (int i = 0; i < nlocal; i++) off[i + 1] = off[i];
 
   for (int i = 0; i < nlocal; i++) {
     off[i + 1] = off[i];
     if (!(mask[i] & groupbit)) continue;
     const double *xi = x[i];
-    cx.clear();
-    cvol.clear();
-    cR.clear();
-    cidx.clear();
-    cE.clear();
-    cG.clear();
     auto add = [&](int j) {
       cx.push_back(x[j][0] - xi[0]);
       cx.push_back(x[j][1] - xi[1]);
@@ -397,22 +366,33 @@ void FixGSPHReference::build()
                   &Gall[9 * static_cast<size_t>(j)] + 9);
       cidx.push_back(j);
     };
-    add(i);
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    double rjmax = ext[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!(mask[j] & groupbit)) continue;
-      const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
-      const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= cut2) continue;
-      if (r2 == 0.0)
-        error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i], tag[j]);
-      add(j);
-      rjmax = MAX(rjmax, ext[j]);
-    }
+    // all candidates within the search radius, i itself first; returns their largest extent
+    auto gather_candidates = [&]() {
+      cx.clear();
+      cvol.clear();
+      cR.clear();
+      cE.clear();
+      cG.clear();
+      cidx.clear();
+      add(i);
+      const int *jlist = list->firstneigh[i];
+      const int jnum = list->numneigh[i];
+      double emax = ext[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (!(mask[j] & groupbit)) continue;
+        const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
+        const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= cut2) continue;
+        if (r2 == 0.0)
+          error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i], tag[j]);
+        add(j);
+        emax = MAX(emax, ext[j]);
+      }
+      return emax;
+    };
+    const double rjmax = gather_candidates();
     int n = static_cast<int>(cidx.size());
     GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(), cR.data(),
                          metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
@@ -476,20 +456,7 @@ void FixGSPHReference::build()
         // takes the MLS gradient at its own position (still linearly exact), with the
         // supports of its candidates widened for this one fit if even that is degenerate
         // (all candidates again, not only those that reach the faces); counted and logged
-        cx.clear();
-        cvol.clear();
-        cR.clear();
-        cE.clear();
-        cG.clear();
-        cidx.clear();
-        add(i);
-        for (int jj = 0; jj < jnum; jj++) {
-          const int j = jlist[jj] & NEIGHMASK;
-          if (!(mask[j] & groupbit)) continue;
-          const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
-          const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
-          if (dx * dx + dy * dy + dz * dz < cut2) add(j);
-        }
+        gather_candidates();
         n = static_cast<int>(cidx.size());
         nodes = GSPH::MLSNodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
                                cR.data(),

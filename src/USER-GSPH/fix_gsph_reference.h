@@ -59,9 +59,8 @@ class FixGSPHReference : public Fix {
   void unpack_forward_comm(int, int, double *) override;
   double compute_vector(int) override;
 
-  // F_rel of local atom i w.r.t. the current reference, from the stored partners
-  void deformation(int i, double *F) const;
   int kernel() const { return kernel_style; }
+  double max_initial_radius() const;
 
  protected:
   int kernel_style, integration, every;

@@ -19,6 +19,7 @@
 
 #include "gsph_kernel.h"
 #include "gsph_material.h"
+#include "gsph_partners.h"
 #include "gsph_tensor.h"
 #include "gsph_version.h"
 
@@ -33,97 +34,11 @@ static constexpr double BIG = 1.0e300;
 using GSPH::det3;
 using GSPH::mul3;
 
-namespace {
-// One pass over a particle's partners gathers F_rel = sum (x_J - x_I) (x) B, and only when
-// switched on the velocity-gradient rate dF/dt (viscosity) and the approximant's deviation
-// sum N_J (x_J - x_I) (stabilization): effects that are off are compiled out of the loop.
-template <int DIM, bool VISC, bool STAB>
-void gather(int i, int np, const int *jp, const double *b, const double *nsh, const double *xx,
-            const double *vv, double *F, double *Fd, double *dn)
-{
-  const double *xi = xx + 3 * i;
-  const double *vi = vv ? vv + 3 * i : nullptr;
-  double f[9] = {0.0}, g[9] = {0.0}, e[3] = {0.0};
-  for (int k = 0; k < np; k++, b += 3) {
-    const int j3 = 3 * jp[k];
-    double d[DIM];
-    for (int a = 0; a < DIM; a++) d[a] = xx[j3 + a] - xi[a];
-    for (int a = 0; a < DIM; a++)
-      for (int c = 0; c < DIM; c++) f[3 * a + c] += d[a] * b[c];
-    if (VISC)
-      for (int a = 0; a < DIM; a++) {
-        const double dv = vv[j3 + a] - vi[a];
-        for (int c = 0; c < DIM; c++) g[3 * a + c] += dv * b[c];
-      }
-    if (STAB)
-      for (int a = 0; a < DIM; a++) e[a] += nsh[k] * d[a];
-  }
-  if (DIM == 2) f[8] = 1.0;
-  for (int k = 0; k < 9; k++) F[k] = f[k];
-  if (VISC)
-    for (int k = 0; k < 9; k++) Fd[k] = g[k];
-  if (STAB)
-    for (int a = 0; a < 3; a++) dn[a] = e[a];
-}
-
-// f_J -= P B_IJ, and with the stabilization f_J += k N_J d (f_I -= k d is done by the caller)
-template <int DIM, bool STAB>
-void scatter(int np, const int *jp, const double *b, const double *nsh, double *ff,
-             const double *P, double kk, const double *d)
-{
-  for (int k = 0; k < np; k++, b += 3) {
-    double *fj = ff + 3 * jp[k];
-    for (int a = 0; a < DIM; a++) {
-      double t = 0.0;
-      for (int c = 0; c < DIM; c++) t += P[3 * a + c] * b[c];
-      fj[a] -= t;
-    }
-    if (STAB) {
-      const double c = kk * nsh[k];
-      for (int a = 0; a < DIM; a++) fj[a] += c * d[a];
-    }
-  }
-}
-
-void gather_any(int dim, bool visc, bool stab, int i, int np, const int *jp, const double *b,
-                const double *nsh, const double *xx, const double *vv, double *F, double *Fd,
-                double *dn)
-{
-  if (dim == 3) {
-    if (visc)
-      stab ? gather<3, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<3, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-    else
-      stab ? gather<3, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<3, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-  } else {
-    if (visc)
-      stab ? gather<2, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<2, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-    else
-      stab ? gather<2, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<2, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-  }
-}
-
-void scatter_any(int dim, bool stab, int np, const int *jp, const double *b, const double *nsh,
-                 double *ff, const double *P, double kk, const double *d)
-{
-  if (dim == 3)
-    stab ? scatter<3, true>(np, jp, b, nsh, ff, P, kk, d)
-         : scatter<3, false>(np, jp, b, nsh, ff, P, kk, d);
-  else
-    stab ? scatter<2, true>(np, jp, b, nsh, ff, P, kk, d)
-         : scatter<2, false>(np, jp, b, nsh, ff, P, kk, d);
-}
-}    // namespace
-
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
     Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), cut_global(0.0),
-    rmax(0.0), ref(nullptr), dt_stable(0.0), wplastic(0.0), jmin(1.0), maxdev_local(0.0),
-    eng_stab(0.0)
+    rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -171,7 +86,7 @@ void PairGSPH::compute(int eflag, int vflag)
   double **facc = ref->facc;
   const double *wvol = ref->wvol;
 
-  double dtmin = BIG, jlo = BIG, maxdev = 0.0, wp = 0.0;
+  double dtmin = BIG, maxdev = 0.0;
   const int nmat = static_cast<int>(materials.size());
 
   for (int i = 0; i < nlocal; i++) {
@@ -185,16 +100,16 @@ void PairGSPH::compute(int eflag, int vflag)
       }
     if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
 
-    double Fr[NF], Ft[NF], Fd[NF], dn[3], sig[6], psi = 0.0, dwp = 0.0;
+    double Fr[NF], Ft[NF], Fd[NF], dn[3], sig[6], psi = 0.0;
     const bool stab_on = stab > 0.0;
     const double *nsh = stab_on ? ref->nshape[i] : nullptr;
-    gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
+    GSPH::gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
     mul3(Fr, facc[i], Ft);
     const int bad =
         mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
                            reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, mat->history(i),
                            &epsp[i], &epsp_rate[i], mat->heat ? &temperature[i] : nullptr,
-                           reinterpret_cast<double(*)[6]>(sig), &psi, &dwp);
+                           reinterpret_cast<double(*)[6]>(sig), &psi, nullptr);
     const double Jr = det3(Fr);
     if (bad >= 0 || !(Jr > 0.0))
       error->one(FLERR,
@@ -238,13 +153,12 @@ void PairGSPH::compute(int eflag, int vflag)
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
       if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     }
-    scatter_any(dim, stab_on, np, pindex[i], bgrad[i], nsh, ff, P, kk, d);
+    GSPH::scatter_any(dim, stab_on, np, pindex[i], bgrad[i], nsh, ff, P, kk, d);
 
     // bookkeeping: density, energies, stable step, distortion since the reset
     const double vcur = Jr * vfrac[i];
     rho[i] = rmass[i] / vcur;
-    const double v0 = vfrac[i] / det3(facc[i]);
-    wp += dwp * v0;
+    const double v0 = vfrac[i] / det3(facc[i]);    // initial volume
     if (eflag) {
       const double e = psi * v0;
       if (eflag_global) eng_vdwl += e;
@@ -252,7 +166,6 @@ void PairGSPH::compute(int eflag, int vflag)
     }
     const double size = (dim == 3) ? std::cbrt(vcur) : std::sqrt(vcur);
     dtmin = MIN(dtmin, size / mat->c0);
-    jlo = MIN(jlo, Jr * det3(facc[i]));
     double dev = 0.0;
     for (int k = 0; k < NF; k++) dev = MAX(dev, fabs(Fr[k] - ((k % 4 == 0) ? 1.0 : 0.0)));
     maxdev = MAX(maxdev, dev);
@@ -261,8 +174,6 @@ void PairGSPH::compute(int eflag, int vflag)
   if (eflag_global) eng_vdwl += eng_stab;
   eng_stab = 0.0;
   dt_stable = dtmin;
-  jmin = jlo;
-  wplastic += wp;
   if (ref->adaptive > 0.0)
     MPI_Allreduce(&maxdev, &ref->maxdev, 1, MPI_DOUBLE, MPI_MAX, world);
   else
@@ -377,12 +288,8 @@ void PairGSPH::init_style()
                  n);
   }
 
-  // cutoffs from the initial support radii, so that a restart (with supports grown by
-  // fix gsph/reference) sets up the same ghost region as the uninterrupted run
-  double rone = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    rone = MAX(rone, ref->r0[i] > 0.0 ? ref->r0[i] : atom->radius[i]);
-  MPI_Allreduce(&rone, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  // from the initial support radii: a restart sets up the same ghost region
+  rmax = ref->max_initial_radius();
   if (rmax <= 0.0) error->all(FLERR, "Pair gsph: all support radii are zero: set the radius");
   cut_global = cutfactor * rmax;
   // no neighbour list of its own: the partners live in fix gsph/reference

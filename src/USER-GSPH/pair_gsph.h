@@ -38,15 +38,13 @@ class PairGSPH : public Pair {
   double memory_usage() override;
 
   double stable_dt() const { return dt_stable; }    // min over local particles of size / c
-  double dissipated() const { return wplastic; }    // local plastic work so far
-  double min_J() const { return jmin; }
 
  protected:
   double cutfactor, stab, visc_q1, visc_q2, cut_global, rmax;
   bool visc;
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
-  double dt_stable, wplastic, jmin, maxdev_local, eng_stab;
+  double dt_stable, eng_stab;
 
   void allocate();
 };

@@ -49,9 +49,9 @@ void check(int dim)
   std::vector<double> N(n), Np(n), Nm(n);
   std::vector<double> dN(3 * n);
   for (const auto &p : pts) {
-    ASSERT_EQ(GSPH::mls_shape(dim, p, nodes, 2.0, N.data(),
-                              reinterpret_cast<double(*)[3]>(dN.data())),
-              GSPH::MLS_OK);
+    ASSERT_EQ(
+        GSPH::mls_shape(dim, p, nodes, 2.0, N.data(), reinterpret_cast<double(*)[3]>(dN.data())),
+        GSPH::MLS_OK);
     double s0 = 0.0, s1[3] = {0, 0, 0}, g0[3] = {0, 0, 0}, g1[3][3] = {};
     for (int j = 0; j < n; ++j) {
       s0 += N[j];
@@ -103,10 +103,9 @@ TEST(MLSMetric, IdentityMetricEqualsIsotropic)
   const int n = static_cast<int>(c.vol.size());
   std::vector<double> I(9 * n, 0.0);
   for (int j = 0; j < n; ++j) I[9 * j] = I[9 * j + 4] = I[9 * j + 8] = 1.0;
-  GSPH::MLSNodes iso{n, reinterpret_cast<const double(*)[3]>(c.x.data()), c.vol.data(),
-                     c.R.data()};
-  GSPH::MLSNodes met{n, reinterpret_cast<const double(*)[3]>(c.x.data()), c.vol.data(),
-                     c.R.data(), reinterpret_cast<const double(*)[9]>(I.data())};
+  GSPH::MLSNodes iso{n, reinterpret_cast<const double(*)[3]>(c.x.data()), c.vol.data(), c.R.data()};
+  GSPH::MLSNodes met{n, reinterpret_cast<const double(*)[3]>(c.x.data()), c.vol.data(), c.R.data(),
+                     reinterpret_cast<const double(*)[9]>(I.data())};
   const double p[3] = {5.0, 1.0, 3.0};
   std::vector<double> a(n), b(n);
   ASSERT_EQ(GSPH::mls_shape(3, p, iso, 2.0, a.data(), nullptr), GSPH::MLS_OK);
