@@ -354,46 +354,68 @@ void FixGSPHReference::build()
     off[i + 1] = off[i];
     if (!(mask[i] & groupbit)) continue;
     const double *xi = x[i];
-    auto add = [&](int j) {
-      cx.push_back(x[j][0] - xi[0]);
-      cx.push_back(x[j][1] - xi[1]);
-      cx.push_back(dim == 3 ? x[j][2] - xi[2] : 0.0);
-      cvol.push_back(vfrac[j]);
-      cR.push_back(radius[j]);
-      cE.push_back(ext[j]);
-      if (metric)
-        cG.insert(cG.end(), &Gall[9 * static_cast<size_t>(j)],
-                  &Gall[9 * static_cast<size_t>(j)] + 9);
-      cidx.push_back(j);
-    };
-    // all candidates within the search radius, i itself first; returns their largest extent
-    auto gather_candidates = [&]() {
-      cx.clear();
-      cvol.clear();
-      cR.clear();
-      cE.clear();
-      cG.clear();
-      cidx.clear();
-      add(i);
+    // all candidates within the search radius, i itself first; returns their number and
+    // their largest extent. The buffers are sized once and filled by index, every neighbour
+    // written and then kept or not by advancing the count: a push_back per value, and a
+    // branch per neighbour that is in the search sphere at random, cost more than the search.
+    auto gather_candidates = [&](double &emax) {
       const int *jlist = list->firstneigh[i];
       const int jnum = list->numneigh[i];
-      double emax = ext[i];
+      const size_t cap = static_cast<size_t>(jnum) + 1;
+      if (cidx.size() < cap) {
+        cx.resize(3 * cap);
+        cvol.resize(cap);
+        cR.resize(cap);
+        cE.resize(cap);
+        cidx.resize(cap);
+      }
+      double *px = cx.data(), *pv = cvol.data(), *pr = cR.data(), *pe = cE.data();
+      int *pi = cidx.data();
+      const double *xx = x[0];
+      const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
+      const bool d3 = (dim == 3);
+      px[0] = px[1] = px[2] = 0.0;
+      pi[0] = i;
+      int m = 1, nzero = 0;
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        if (!(mask[j] & groupbit)) continue;
-        const double dx = x[j][0] - xi[0], dy = x[j][1] - xi[1];
-        const double dz = (dim == 3) ? x[j][2] - xi[2] : 0.0;
+        const double *xj = xx + 3 * static_cast<size_t>(j);
+        const double dx = xj[0] - xi0, dy = xj[1] - xi1;
+        const double dz = d3 ? xj[2] - xi2 : 0.0;
         const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= cut2) continue;
-        if (r2 == 0.0)
-          error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i], tag[j]);
-        add(j);
-        emax = MAX(emax, ext[j]);
+        px[3 * m] = dx;
+        px[3 * m + 1] = dy;
+        px[3 * m + 2] = dz;
+        pi[m] = j;
+        const int in = static_cast<int>((mask[j] & groupbit) != 0) & static_cast<int>(r2 < cut2);
+        nzero += in & static_cast<int>(r2 == 0.0);
+        m += in;
       }
-      return emax;
+      double e = 0.0;
+      for (int c = 0; c < m; c++) {
+        const int j = pi[c];
+        pv[c] = vfrac[j];
+        pr[c] = radius[j];
+        pe[c] = ext[j];
+        e = MAX(e, ext[j]);
+      }
+      if (nzero)
+        for (int c = 1; c < m; c++)
+          if (px[3 * c] * px[3 * c] + px[3 * c + 1] * px[3 * c + 1] +
+                  px[3 * c + 2] * px[3 * c + 2] ==
+              0.0)
+            error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i],
+                       tag[pi[c]]);
+      if (metric) {
+        if (cG.size() < 9 * static_cast<size_t>(m)) cG.resize(9 * static_cast<size_t>(m));
+        for (int c = 0; c < m; c++)
+          for (int q = 0; q < 9; q++) cG[9 * c + q] = Gall[9 * static_cast<size_t>(pi[c]) + q];
+      }
+      emax = e;
+      return m;
     };
-    const double rjmax = gather_candidates();
-    int n = static_cast<int>(cidx.size());
+    double rjmax = 0.0;
+    int n = gather_candidates(rjmax);
     GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(), cR.data(),
                          metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
     B.assign(3 * static_cast<size_t>(n), 0.0);
@@ -456,8 +478,7 @@ void FixGSPHReference::build()
         // takes the MLS gradient at its own position (still linearly exact), with the
         // supports of its candidates widened for this one fit if even that is degenerate
         // (all candidates again, not only those that reach the faces); counted and logged
-        gather_candidates();
-        n = static_cast<int>(cidx.size());
+        n = gather_candidates(rjmax);
         nodes = GSPH::MLSNodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
                                cR.data(),
                                metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace GSPH {
 
@@ -30,6 +31,73 @@ namespace {
       for (int j = 0; j < n; ++j) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
   }
 
+  static constexpr int BLOCK = 64;    // nodes screened per block in mls_shape_impl
+
+  // squared kernel distance |x_J - p|, or |G_J (x_J - p)| with a metric
+  template <int D> inline double dist2(const MLSNodes &nodes, int j, const double p[3])
+  {
+    double d[D], r2 = 0.0;
+    for (int k = 0; k < D; ++k) d[k] = nodes.x[j][k] - p[k];
+    if (nodes.G) {
+      const double *g = nodes.G[j];
+      for (int a = 0; a < D; ++a) {
+        double e = 0.0;
+        for (int b = 0; b < D; ++b) e += g[3 * a + b] * d[b];
+        r2 += e * e;
+      }
+    } else {
+      for (int k = 0; k < D; ++k) r2 += d[k] * d[k];
+    }
+    return r2;
+  }
+
+  // Upper triangle of the moment matrix M = sum w q q^T (q_0 = 1), held in named scalars so it
+  // stays in registers through the node loop (an array went through the stack, with
+  // store-forwarding stalls on the vector reloads). add() does m_ab += (w q_a) q_b.
+  template <int D> struct Moments;
+  template <> struct Moments<3> {
+    double m00 = 0.0, m01 = 0.0, m02 = 0.0, m03 = 0.0, m11 = 0.0, m12 = 0.0, m13 = 0.0, m22 = 0.0,
+           m23 = 0.0, m33 = 0.0;
+    void add(double w, const double q[4])
+    {
+      m00 += w;
+      m01 += w * q[1];
+      m02 += w * q[2];
+      m03 += w * q[3];
+      const double a = w * q[1], b = w * q[2], c = w * q[3];
+      m11 += a * q[1];
+      m12 += a * q[2];
+      m13 += a * q[3];
+      m22 += b * q[2];
+      m23 += b * q[3];
+      m33 += c * q[3];
+    }
+    void store(double m[4][4]) const
+    {
+      m[0][0] = m00, m[0][1] = m01, m[0][2] = m02, m[0][3] = m03;
+      m[1][1] = m11, m[1][2] = m12, m[1][3] = m13;
+      m[2][2] = m22, m[2][3] = m23, m[3][3] = m33;
+    }
+  };
+  template <> struct Moments<2> {
+    double m00 = 0.0, m01 = 0.0, m02 = 0.0, m11 = 0.0, m12 = 0.0, m22 = 0.0;
+    void add(double w, const double q[3])
+    {
+      m00 += w;
+      m01 += w * q[1];
+      m02 += w * q[2];
+      const double a = w * q[1], b = w * q[2];
+      m11 += a * q[1];
+      m12 += a * q[2];
+      m22 += b * q[2];
+    }
+    void store(double m[3][3]) const
+    {
+      m[0][0] = m00, m[0][1] = m01, m[0][2] = m02;
+      m[1][1] = m11, m[1][2] = m12, m[2][2] = m22;
+    }
+  };
+
   // sup[0..cap) receives the covering nodes; if they do not fit, pass 2 scans all nodes.
   template <int D>
   int mls_shape_impl(const double p[3], const MLSNodes &nodes, double hs, double *N,
@@ -41,65 +109,106 @@ namespace {
     const double ihs = 1.0 / hs;
     const bool grad = dN != nullptr;
 
-    // upper triangles of M and dM/dx_k, accumulated as plain scalars (no aliasing, unrolled)
+    // upper triangles of M (accumulated in mom) and dM/dx_k
     double m[NB][NB] = {};
     double dm[D][NB][NB] = {};
 
-    // pass 1: weights (stored in N), weight gradients (stored in dN), moment matrices
+    // pass 1: weights (stored in N), weight gradients (stored in dN), moment matrices.
+    // Nodes go in blocks: a branch-free screen lists those whose kernel covers p (typically a
+    // third of the candidates; a branch per node mispredicts), then only those are weighted,
+    // with the same arithmetic in the same order as a plain loop (bitwise identical results).
+    Moments<D> mom;
+    const bool screen = nodes.xs && nodes.rr && !nodes.G;
     nsup = 0;
-    for (int j = 0; j < n; ++j) {
-      double q[NB];
-      double r2 = 0.0;
-      for (int k = 0; k < D; ++k) q[k + 1] = nodes.x[j][k] - p[k];
-      double gd[D];    // G^T G d for the metric kernel's gradient
-      if (nodes.G) {
-        const double *g = nodes.G[j];
-        double e[D];
-        for (int a = 0; a < D; ++a) {
-          e[a] = 0.0;
-          for (int b = 0; b < D; ++b) e[a] += g[3 * a + b] * q[b + 1];
-          r2 += e[a] * e[a];
+    for (int j0 = 0; j0 < n; j0 += BLOCK) {
+      const int j1 = std::min(n, j0 + BLOCK);
+      int cand[BLOCK];
+      double cr2[BLOCK], cphi[BLOCK];
+      int nc = 0;
+      for (int j = j0; j < j1; ++j) {
+        N[j] = 0.0;
+        if (grad) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
+      }
+      if (screen) {
+        // the same distances from the coordinate arrays, in a loop the compiler vectorizes
+        double b2[BLOCK];
+        const double *xs = nodes.xs, *ys = xs + n, *zs = ys + n;
+        for (int j = j0; j < j1; ++j) {
+          const double dx = xs[j] - p[0], dy = ys[j] - p[1];
+          double r2 = dx * dx + dy * dy;
+          if (D == 3) {
+            const double dz = zs[j] - p[2];
+            r2 += dz * dz;
+          }
+          b2[j - j0] = r2;
         }
-        for (int b = 0; b < D; ++b) {
-          gd[b] = 0.0;
-          for (int a = 0; a < D; ++a) gd[b] += g[3 * a + b] * e[a];
+        for (int j = j0; j < j1; ++j) {
+          const double r2 = b2[j - j0];
+          cand[nc] = j;
+          cr2[nc] = r2;
+          nc += static_cast<int>(r2 < nodes.rr[j]);
         }
       } else {
-        for (int k = 0; k < D; ++k) {
-          r2 += q[k + 1] * q[k + 1];
-          gd[k] = q[k + 1];
+        for (int j = j0; j < j1; ++j) {
+          const double r2 = dist2<D>(nodes, j, p);
+          const double R = nodes.R[j];
+          cand[nc] = j;
+          cr2[nc] = r2;
+          nc += static_cast<int>(r2 < R * R) & static_cast<int>(nodes.vol[j] > 0.0);
         }
       }
-      const double R = nodes.R[j];
-      N[j] = 0.0;
-      if (grad) dN[j][0] = dN[j][1] = dN[j][2] = 0.0;
-      if (!(r2 < R * R) || !(nodes.vol[j] > 0.0)) continue;
-      const double r = std::sqrt(r2);
-      const double s = r / R;
-      const double phi = nodes.vol[j] * kernel_w(s);
-      if (!(phi > 0.0)) continue;
-      if (nsup < cap) sup[nsup] = j;
-      ++nsup;
-      q[0] = 1.0;
-      for (int k = 0; k < D; ++k) q[k + 1] *= ihs;
-      N[j] = phi;
-      for (int a = 0; a < NB; ++a) {
-        const double pa = phi * q[a];
-        for (int b = a; b < NB; ++b) m[a][b] += pa * q[b];
+      // independent weights: sqrt/div latencies overlap across nodes
+      for (int t = 0; t < nc; ++t) {
+        const int j = cand[t];
+        cphi[t] = nodes.vol[j] * kernel_w(std::sqrt(cr2[t]) / nodes.R[j]);
       }
-      if (grad) {
-        // d phi / d x_k with x the evaluation point: d s / d x_k = -(x_J - x)_k / (r R)
-        const double f = r > 0.0 ? -nodes.vol[j] * kernel_dwds(s) * hs / (r * R) : 0.0;
-        for (int k = 0; k < D; ++k) {
-          const double dphi = f * gd[k] * ihs;
-          dN[j][k] = dphi;
-          for (int a = 0; a < NB; ++a) {
-            const double pa = dphi * q[a];
-            for (int b = a; b < NB; ++b) dm[k][a][b] += pa * q[b];
+      for (int t = 0; t < nc; ++t) {
+        const double phi = cphi[t];
+        if (!(phi > 0.0)) continue;
+        const int j = cand[t];
+        if (nsup < cap) sup[nsup] = j;
+        ++nsup;
+        double q[NB];
+        q[0] = 1.0;
+        for (int k = 0; k < D; ++k) q[k + 1] = (nodes.x[j][k] - p[k]) * ihs;
+        N[j] = phi;
+        mom.add(phi, q);
+        if (grad) {
+          // G^T G d for the metric kernel's gradient (d itself when isotropic)
+          double d[D], gd[D];
+          for (int k = 0; k < D; ++k) d[k] = nodes.x[j][k] - p[k];
+          if (nodes.G) {
+            const double *g = nodes.G[j];
+            double e[D];
+            for (int a = 0; a < D; ++a) {
+              e[a] = 0.0;
+              for (int b = 0; b < D; ++b) e[a] += g[3 * a + b] * d[b];
+            }
+            for (int b = 0; b < D; ++b) {
+              gd[b] = 0.0;
+              for (int a = 0; a < D; ++a) gd[b] += g[3 * a + b] * e[a];
+            }
+          } else {
+            for (int k = 0; k < D; ++k) gd[k] = d[k];
+          }
+          // d phi / d x_k with x the evaluation point: d s / d x_k = -(x_J - x)_k / (r R)
+          const double R = nodes.R[j];
+          const double r = std::sqrt(cr2[t]);
+          const double s = r / R;
+          const double f = r > 0.0 ? -nodes.vol[j] * kernel_dwds(s) * hs / (r * R) : 0.0;
+          for (int k = 0; k < D; ++k) {
+            const double dphi = f * gd[k] * ihs;
+            dN[j][k] = dphi;
+            for (int a = 0; a < NB; ++a) {
+              const double pa = dphi * q[a];
+              for (int b = a; b < NB; ++b) dm[k][a][b] += pa * q[b];
+            }
           }
         }
       }
     }
+
+    mom.store(m);
 
     if (nsup < NB) {
       if (rcond) *rcond = 0.0;
@@ -221,6 +330,18 @@ namespace {
   }
 
 }    // namespace
+
+void mls_screen_copy(MLSNodes &nodes, double *xs, double *rr)
+{
+  const int n = nodes.n;
+  for (int j = 0; j < n; ++j) {
+    for (int k = 0; k < 3; ++k) xs[k * n + j] = nodes.x[j][k];
+    const double R = nodes.R[j];
+    rr[j] = nodes.vol[j] > 0.0 ? R * R : -std::numeric_limits<double>::infinity();
+  }
+  nodes.xs = xs;
+  nodes.rr = rr;
+}
 
 int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
               double (*dN)[3], double *rcond, double rcond_min)

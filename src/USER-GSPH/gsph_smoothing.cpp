@@ -24,9 +24,10 @@
 namespace GSPH {
 
 namespace {
-  // A candidate cut plane, in the scaled frame of the cell (generator at 0, box [-1,1]^3).
+  // A candidate cut plane: squared distance of candidate j in the scaled frame of the cell
+  // (generator at 0, box [-1,1]^3). Kept small, as the cuts are partitioned and sorted.
   struct Cut {
-    double d2, d[3];
+    double d2;
     int j;
     bool operator<(const Cut &o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
   };
@@ -67,14 +68,20 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   // A plane at distance d/2 can only cut the box if d/2 < half-diagonal (xy only in 2D).
   const double rmax2_box = dim;
 
+  // scaled offset of candidate j (the same arithmetic wherever it is needed)
+  auto offset = [&](int j, double d[3]) {
+    d[0] = (xj[j][0] - xi[0]) * ib;
+    d[1] = (xj[j][1] - xi[1]) * ib;
+    d[2] = dim == 3 ? (xj[j][2] - xi[2]) * ib : 0.0;
+  };
   vs.cuts.clear();
   bool self_seen = false;
+  double d2min = std::numeric_limits<double>::infinity();
   for (int j = 0; j < n; ++j) {
+    double d[3];
+    offset(j, d);
     Cut c;
-    c.d[0] = (xj[j][0] - xi[0]) * ib;
-    c.d[1] = (xj[j][1] - xi[1]) * ib;
-    c.d[2] = dim == 3 ? (xj[j][2] - xi[2]) * ib : 0.0;
-    c.d2 = c.d[0] * c.d[0] + c.d[1] * c.d[1] + c.d[2] * c.d[2];
+    c.d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     c.j = j;
     if (c.d2 == 0.0) {
       if (self_seen) return VORO_COINCIDENT;
@@ -83,10 +90,9 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
     }
     if (c.d2 < COINCIDENT_TOL * COINCIDENT_TOL) return VORO_COINCIDENT;
     if (c.d2 >= 4.0 * rmax2_box) continue;
+    d2min = std::min(d2min, c.d2);
     vs.cuts.push_back(c);
   }
-  // nearest first: the cell shrinks fastest and far planes can be skipped early
-  std::sort(vs.cuts.begin(), vs.cuts.end());
 
   // Start from the box (voro++ wall ids -1..-6) and cut by the bisectors. A bisector that
   // coincides with a box face (lattice with bound = dx/2) takes the face over, so such faces
@@ -105,12 +111,35 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   }
   double rmax2 = G ? std::min(rmax2_box, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0))
                    : rmax2_box;
-  for (const Cut &c : vs.cuts) {
-    if (c.d2 >= 4.0 * rmax2) break;
-    if (!vc.nplane(c.d[0], c.d[1], c.d[2], c.d2, c.j)) return VORO_DEGENERATE;
-    // max_radius_squared() returns 4 |v|^2 (voro++ stores doubled vertex coordinates);
-    // in 2D every vertex has z = +-1
-    rmax2 = std::min(rmax2, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0));
+  // Nearest first: the cell shrinks fastest, and the cuts stop at the first plane beyond the
+  // current cell (d >= 2 rmax). Only the nearest few of the candidates are reached, so they
+  // are sorted in stages instead of all at once: first the planes within a radius that holds
+  // a compact cell's cutters (about 2.1 x the nearest distance; a lattice cell needs sqrt(3)),
+  // then, if the cell still reaches further, the remaining ones that can cut it. The order
+  // (d2, j) is total, so the planes are applied in exactly the sequence of a full sort.
+  auto first = vs.cuts.begin();
+  const auto last = vs.cuts.end();
+  double T = std::min(4.0 * rmax2, 4.5 * d2min);
+  for (bool more = true; more;) {
+    const auto mid = std::partition(first, last, [T](const Cut &c) {
+      return c.d2 < T;
+    });
+    std::sort(first, mid);
+    for (; first != mid; ++first) {
+      if (first->d2 >= 4.0 * rmax2) {
+        more = false;
+        break;
+      }
+      double d[3];
+      offset(first->j, d);
+      if (!vc.nplane(d[0], d[1], d[2], first->d2, first->j)) return VORO_DEGENERATE;
+      // max_radius_squared() returns 4 |v|^2 (voro++ stores doubled vertex coordinates);
+      // in 2D every vertex has z = +-1
+      rmax2 = std::min(rmax2, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0));
+    }
+    // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
+    if (more && (first == last || T >= 4.0 * rmax2)) more = false;
+    T = 4.0 * rmax2;
   }
 
   vc.vertices(vs.verts);    // relative to the generator, scaled
@@ -259,6 +288,12 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
   if ((int) work.support.size() < n) work.support.resize(n);
   double *N = work.N.data();
   int *sup = work.support.data();
+  // one screening copy of the cloud serves all faces
+  MLSNodes cloud = nodes;
+  if (!nodes.G && !nodes.xs) {
+    if ((int) work.screen.size() < 4 * n) work.screen.resize(4 * n);
+    mls_screen_copy(cloud, work.screen.data(), work.screen.data() + 3 * n);
+  }
 
   int worst = MLS_OK;
   double bad = 0.0;
@@ -266,7 +301,7 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
     double rc = 0.0;
     int nsup = 0;
     const int st =
-        mls_shape_support(dim, f.c, nodes, hs, N, nullptr, sup, &nsup, &rc, work.rcond_min);
+        mls_shape_support(dim, f.c, cloud, hs, N, nullptr, sup, &nsup, &rc, work.rcond_min);
     work.rcond_worst = std::min(work.rcond_worst, rc);
     if (st != MLS_OK) {
       worst = std::max(worst, st);

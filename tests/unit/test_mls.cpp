@@ -180,6 +180,42 @@ TEST(MLS, ZeroOutsideSupport)
   EXPECT_GT(inside, 10);
 }
 
+// The screening copy (mls_screen_copy) only changes how the covering nodes are found: the
+// shape functions, gradients, supports and rcond are bitwise those of the plain call, also with
+// zero-volume nodes and more nodes than one screening block.
+TEST(MLS, ScreenCopyIsBitwiseIdentical)
+{
+  for (int dim : {2, 3}) {
+    Cloud c = make_block(dim, dim == 3 ? 6 : 12, 2.2 * DX, 0.25, 0.2, 0.3, 91);
+    c.vol[7] = 0.0;
+    const int n = (int) c.x.size();
+    MLSNodes plain = c.nodes(), fast = c.nodes();
+    std::vector<double> xs(3 * n), rr(n);
+    mls_screen_copy(fast, xs.data(), rr.data());
+    std::vector<double> N1(n), N2(n);
+    std::vector<std::array<double, 3>> dN1(n), dN2(n);
+    std::vector<int> s1(n), s2(n);
+    for (const auto &pa : probe_points(dim, dim == 3 ? 6 : 12)) {
+      int n1 = 0, n2 = 0;
+      double rc1 = 0.0, rc2 = 0.0;
+      const int st1 =
+          mls_shape_support(dim, pa.data(), plain, c.R[0], N1.data(),
+                            reinterpret_cast<double(*)[3]>(dN1.data()), s1.data(), &n1, &rc1);
+      const int st2 =
+          mls_shape_support(dim, pa.data(), fast, c.R[0], N2.data(),
+                            reinterpret_cast<double(*)[3]>(dN2.data()), s2.data(), &n2, &rc2);
+      ASSERT_EQ(st1, st2);
+      ASSERT_EQ(n1, n2);
+      EXPECT_EQ(rc1, rc2);
+      for (int i = 0; i < n1; ++i) EXPECT_EQ(s1[i], s2[i]);
+      for (int j = 0; j < n; ++j) {
+        EXPECT_EQ(N1[j], N2[j]);
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(dN1[j][a], dN2[j][a]);
+      }
+    }
+  }
+}
+
 // dN against central differences of N
 void expect_gradient_matches_fd(const Cloud &c, const std::vector<std::array<double, 3>> &pts)
 {
