@@ -77,7 +77,9 @@ def main():
     rows = []
     # 1. whole Taylor bar, each code with its own settings and step, to t = 80 us
     for res in a.resolutions:
-        for variant in ("updated", "tlsph"):
+        # updated: the bar and its mirror image (2N particles, symmetry plane = wall);
+        # wall-volume: the same method with fix gsph/wall (N particles, as tlsph)
+        for variant in ("updated", "wall-volume", "tlsph"):
             d = out / f"{variant}-{res}"
             subprocess.run([sys.executable, "-m", "gsph", "run", "taylor-bar", "--resolution", res,
                             "--variant", variant, "--out", str(d)], check=True, cwd=ROOT,
@@ -114,13 +116,15 @@ def main():
         lines.append(f"| {r['variant']} | {r['resolution']} | {r['particles']} | {r['steps']} | "
                      f"{r['loop_s']:.1f} | {r['particle_steps_per_s']:.3g} | {r['final_length_mm']:.2f} | "
                      f"{r['foot_radius_mm']:.2f} | {r['max_plastic_strain']:.2f} |")
-    ratio = ["", "| resolution | gsph/tlsph particle-steps/s | tlsph loop / gsph loop (time to solution) |",
-             "|---|---|---|"]
+    ratio = ["", "| resolution | gsph variant | gsph/tlsph particle-steps/s | "
+             "tlsph loop / gsph loop (time to solution) |", "|---|---|---|---|"]
     for res in a.resolutions:
-        g = next(r for r in rows if r["variant"] == "updated" and r["resolution"] == res)
         t = next(r for r in rows if r["variant"] == "tlsph" and r["resolution"] == res)
-        ratio.append(f"| {res} | {g['particle_steps_per_s'] / t['particle_steps_per_s']:.2f} | "
-                     f"{t['loop_s'] / g['loop_s']:.2f} |")
+        for v in ("updated", "wall-volume"):
+            g = next(r for r in rows if r["variant"] == v and r["resolution"] == res)
+            ratio.append(f"| {res} | {v} | "
+                         f"{g['particle_steps_per_s'] / t['particle_steps_per_s']:.2f} | "
+                         f"{t['loop_s'] / g['loop_s']:.2f} |")
     effl = ["", f"Effects, coarse bar, {a.steps} steps of dt = {dt} s (no CFL, no halting):", "",
             "| case | loop s | particle-steps/s | time vs j2 without effects |", "|---|---|---|---|"]
     for e in eff:
@@ -132,7 +136,9 @@ def main():
     head = ("# Benchmark: Taylor bar, GSPH vs MACHDYN smd/tlsph, and the cost of optional effects\n\n"
             "`.venv/bin/python tools/bench_taylor.py` (shared 2-core machine, single runs).\n"
             "Each code runs the whole impact to 80 us with its own settings and CFL step "
-            "(GSPH: SCNI, stabilize 0.03, viscosity 0.06; tlsph: anchors.md settings).\n\n")
+            "(GSPH: SCNI, stabilize 0.03, viscosity 0.06, weight volume; `updated` = the bar and "
+            "its mirror image (2N particles), `wall-volume` = fix gsph/wall (N particles); "
+            "tlsph: anchors.md settings).\n\n")
     summ.write_text(head + text + "\n")
 
 

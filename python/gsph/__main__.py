@@ -19,6 +19,8 @@ def run(args):
         kw["arrangement"] = args.arrangement
     if args.platen:
         kw["platen"] = args.platen
+    if args.stabilize is not None:
+        kw["stabilize"] = args.stabilize
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
@@ -27,7 +29,7 @@ def run(args):
     steps = lt[1] if lt else last_thermo_step(res.log)
     loop_s = lt[0] if lt else res.wall_s
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
-               "np": args.np, **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
+               "np": args.np, "stabilize": stabilize_used(args, kw, scene), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
@@ -36,6 +38,14 @@ def run(args):
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     report(summary, scene)
     return 0
+
+
+def stabilize_used(args, kw, scene):
+    if args.variant in ("tlsph", "ulsph"):
+        return None
+    if args.variant.endswith("-unstab"):
+        return 0.0
+    return kw.get("stabilize", getattr(scene, "STABILIZE", None))
 
 
 def report(s, scene):
@@ -64,6 +74,8 @@ def main(argv=None):
     r.add_argument("--arrangement", choices=["structured", "unstructured"], default=None)
     r.add_argument("--platen", choices=["stick", "slip"], default=None,
                    help="billet platens: sticking (default) or frictionless")
+    r.add_argument("--stabilize", type=float, default=None,
+                   help="pair_style gsph stabilize alpha (default: the scene's; 0 = off)")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)

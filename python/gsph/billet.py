@@ -15,7 +15,7 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
 
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
-          platen="stick", support=None, cfl=0.3, every=100):
+          platen="stick", support=None, cfl=0.3, every=100, stabilize=STABILIZE):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
@@ -49,8 +49,8 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
-        stab = "" if unstab else f" stabilize {STABILIZE}"
-        shape = "" if unstab else " shape yes"
+        stab = "" if unstab or not stabilize else f" stabilize {stabilize}"
+        shape = "" if unstab or not stabilize else " shape yes"
         variant_base = variant.replace("-unstab", "")
         integ = "nodal" if variant.startswith("nodal") else "scni"
         script = f"""# billet with GSPH (variant {variant}, {arrangement})

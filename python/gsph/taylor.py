@@ -1,4 +1,10 @@
-"""Taylor bar impact (paper §5.2): copper-like bar onto a rigid frictionless wall."""
+"""Taylor bar impact (paper §5.2): copper-like bar onto a rigid frictionless wall.
+
+GSPH variants model the frictionless rigid wall by symmetry: the bar and its mirror image
+collide at z = 0 with +-v0 (while the contact is compressive the plane z = 0 then moves exactly
+like a frictionless wall: no normal velocity, no shear traction). The `wall*` variants use
+fix gsph/wall instead (particle centres held half a cell off the plane).
+"""
 import numpy as np
 
 from .geometry import shot_commands, cylinder, write_gsph_data, write_smd_data
@@ -10,9 +16,16 @@ T_END = 80e-6
 REFERENCE = {"final_length_mm": (21.42, 21.22, 21.64), "foot_radius_mm": (7.22, 7.0, 7.3),
              "max_plastic_strain": (3.0, 2.5, 3.5)}
 RESOLUTIONS = {"coarse": 4, "medium": 6, "fine": 8, "xfine": 10}
-STABILIZE = 0.03
+STABILIZE = 0.01        # chosen from the alpha study in examples/taylor_bar/README.md
 VISCOSITY = (0.06, 0.0)    # linear, quadratic bulk viscosity (MACHDYN's Taylor-bar setting)
-VARIANTS = ("updated", "adaptive", "total", "nodal", "updated-unstab", "updated-noav", "tlsph")
+# drop partners with |B_IJ| < 1e-2 max|B_I.| (linear consistency restored exactly): 1.2-1.4x
+# faster, final length / radius / eps_p unchanged to 4 digits at coarse and medium resolution
+PRUNE = 1e-2
+# updated*/adaptive/total/nodal: symmetric pair of bars, pair_style gsph weight volume
+# (updated-cell: weight cell); wall: fix gsph/wall with weight cell (the previous default),
+# wall-volume: fix gsph/wall with weight volume
+VARIANTS = ("updated", "adaptive", "total", "nodal", "updated-unstab", "updated-noav",
+            "updated-cell", "wall", "wall-volume", "tlsph")
 
 
 def particles(resolution):
@@ -21,33 +34,60 @@ def particles(resolution):
     return pts, dxy, dz
 
 
-def write(workdir, resolution="coarse", variant="updated", support=2.0, cfl=0.3, every=100):
+def write(workdir, resolution="coarse", variant="updated", support=2.0, cfl=0.3, every=100,
+          t_end=T_END, stabilize=STABILIZE):
     pts, dxy, dz = particles(resolution)
     vol = dxy * dxy * dz
     dmax = max(dxy, dz)
     R = support * dmax
     box = [(-3.2 * R0, 3.2 * R0), (-3.2 * R0, 3.2 * R0), (-0.2 * L0, 1.1 * L0)]
-    zw = 0.0    # the impact face; fix gsph/wall keeps particle centres half a cell off it
+    zw = 0.0    # the impact face (wall plane or symmetry plane)
+    wall = variant.startswith("wall")
+    mirror = variant != "tlsph" and not wall
+    # the bar is type 1; in the symmetric model its mirror image is type 2
     common = f"""
+group bar type 1
 variable t equal time
-variable zmax equal bound(all,zmax)
-variable r atom sqrt(x*x+y*y)*(z<{zw + 0.75 * dz:.9g})
-compute rfoot all reduce max v_r
+variable zmax equal bound(bar,zmax)
+variable r atom sqrt(x*x+y*y)*(z>{zw:.9g})*(z<{zw + 0.75 * dz:.9g})
+compute rfoot bar reduce max v_r
 variable Lf equal (v_zmax+{0.5 * dz:.9g})*1000
 variable rf equal (c_rfoot+{0.5 * dxy:.9g})*1000
-variable ke equal ke
-variable pe equal pe
 """
     if variant == "tlsph":
-        script = _tlsph_script(workdir, pts, dxy, dz, vol, box, zw, common)
+        script = _tlsph_script(workdir, pts, dxy, dz, vol, box, zw, common + ENERGY_ALL)
     else:
-        write_gsph_data(workdir / "bar.data", pts, vol, RHO * vol, R, box)
+        if mirror:
+            image = pts * np.array([1.0, 1.0, -1.0])
+            allp = np.vstack([pts, image])
+            types = np.repeat([1, 2], pts.shape[0])
+            vel = np.zeros_like(allp)
+            vel[:, 2] = np.where(types == 1, -V0, V0)
+            box[2] = (-1.1 * L0, 1.1 * L0)
+            write_gsph_data(workdir / "bar.data", allp, vol, RHO * vol, R, box, types=types,
+                            vel=vel)
+            # per bar: kinetic energy of the bar, half the (symmetric) strain energy; force on
+            # the plane = minus the axial force the image exerts on the bar
+            start = """variable ke equal c_kebar
+variable pe equal pe/2
+compute kebar bar ke
+compute fzbar bar reduce sum fz
+variable fwall equal -c_fzbar
+"""
+            wallfix = "# frictionless rigid wall = symmetry plane z = 0 between the bar and its image"
+        else:
+            write_gsph_data(workdir / "bar.data", pts, vol, RHO * vol, R, box)
+            start = f"""velocity all set 0 0 {-V0} units box
+{ENERGY_ALL}variable fwall equal f_wall[3]
+"""
+            wallfix = f"fix wall all gsph/wall z lo {zw:.9g} slip"
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.split("-")[0], "updated")
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
-        stab = ("" if unstab else f" stabilize {STABILIZE}") + (
+        weight = "cell" if variant in ("updated-cell", "wall") else "volume"
+        stab = ("" if unstab or not stabilize else f" stabilize {stabilize}") + (
             "" if variant.endswith("-noav") else f" viscosity {VISCOSITY[0]} {VISCOSITY[1]}")
-        shape = "" if unstab else " shape yes"
+        shape = "" if unstab or not stabilize else " shape yes"
         integ = "nodal" if variant.startswith("nodal") else "scni"
         reset = f"every {every}" if not variant.startswith("adaptive") else "every 0 adaptive 0.1"
         script = f"""# Taylor bar with GSPH (variant {variant})
@@ -60,29 +100,33 @@ comm_modify vel yes
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes one 20000 page 400000
 read_data bar.data
-velocity all set 0 0 {-V0} units box
-pair_style gsph cutfactor 3.0{stab}
+{common}{start}pair_style gsph cutfactor 3.0{stab} weight {weight}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0{shape}
+fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0{shape} prune {PRUNE}
 fix mat all gsph/material j2 E {E} nu {NU} sigma0 {SY} H {H} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
-fix wall all gsph/wall z lo {zw:.9g} slip
+{wallfix}
 compute pa all property/atom epsp
-compute epmax all reduce max c_pa
+compute epmax bar reduce max c_pa
 compute h all gsph/health {0.5 * min(dxy, dz):.9g}
-{common}
 variable epmax equal c_epmax
-fix out all print 50 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} $(f_wall[3]) $(c_h[1]) $(c_h[2])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin"
-fix halt all halt 50 v_t > {T_END} error continue
+fix out all print 50 "$t ${{Lf}} ${{rf}} ${{epmax}} ${{ke}} ${{pe}} ${{fwall}} $(c_h[1]) $(c_h[2]) $(f_ref[6])" file table.txt screen no title "# t Lf_mm rf_mm epmax ke pe fwall nnmin Jmin cellratio"
+fix halt all halt 50 v_t > {t_end} error continue
 {dump_commands("c_pa")}
 thermo 200
 thermo_style custom step time dt ke pe v_Lf v_rf c_epmax f_ref[1]
 run 1000000
-write_dump all custom final.dump id x y z c_pa modify sort id colname 5 epsp
+write_dump bar custom final.dump id x y z c_pa modify sort id colname 5 epsp
 """
     (workdir / "in.taylor").write_text(script)
-    return {"particles": int(pts.shape[0]), "spacing_mm": [dxy * 1e3, dz * 1e3],
-            "support_radius_mm": R * 1e3}
+    return {"particles": int(pts.shape[0]) * (2 if mirror else 1),
+            "particles_per_bar": int(pts.shape[0]), "wall": "symmetry" if mirror else "wall",
+            "spacing_mm": [dxy * 1e3, dz * 1e3], "support_radius_mm": R * 1e3}
+
+
+ENERGY_ALL = """variable ke equal ke
+variable pe equal pe
+"""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -96,7 +140,7 @@ def dump_commands(pcol, tnow="time"):
     """config.dump: one frame (id x y z epsp) on the first step at or past each of DUMP_TIMES
     (see _shot_commands)."""
     return f"""{shot_commands(DUMP_TIMES, tnow)}
-dump cfg all custom 1 config.dump id x y z {pcol}
+dump cfg bar custom 1 config.dump id x y z {pcol}
 dump_modify cfg skip v_noshot sort id colname 5 epsp time yes format float %.7g
 """
 

@@ -112,7 +112,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   vector_flag = 1;
-  size_vector = 5;
+  size_vector = 6;
   extvector = 0;
   comm_forward = 11;
   maxexchange_dynamic = 1;
@@ -574,6 +574,17 @@ void FixGSPHReference::build()
     }
   }
 
+  // cells vs particle volumes: below 1 the particles crowd closer than their volumes allow
+  // (compaction that F does not see); pair_style gsph weight decides which one carries stress
+  double vs[2] = {0.0, 0.0}, vs_all[2];
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && off[i + 1] > off[i]) {
+      vs[0] += wvol[i];
+      vs[1] += vfrac[i];
+    }
+  MPI_Allreduce(vs, vs_all, 2, MPI_DOUBLE, MPI_SUM, world);
+  cell_ratio = vs_all[1] > 0.0 ? vs_all[0] / vs_all[1] : 1.0;
+
   bigint nfb = nfallback_local, nfb_all = 0;
   MPI_Allreduce(&nfb, &nfb_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   nfallback_local = 0;
@@ -860,7 +871,8 @@ double FixGSPHReference::compute_vector(int n)
   if (n == 1) return reset_time;
   if (n == 2) return static_cast<double>(maxpartner);
   if (n == 3) return maxdev;
-  return static_cast<double>(nfallback);
+  if (n == 4) return static_cast<double>(nfallback);
+  return cell_ratio;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -87,10 +87,11 @@ class FixGSPHReference : public Fix {
   int grow_support;
   int store_shape;    // keep N_J(X_I) per partner (for pair stabilization)
   double **nshape;
-  double **dacc;    // non-affine deviation carried over resets (stabilization)
-  double prune_tol;
+  double **dacc;              // non-affine deviation carried over resets (stabilization)
+  double prune_tol;           // drop partners with |B_IJ| below this fraction of the largest
+  double cell_ratio = 1.0;    // sum of cell volumes / sum of particle volumes at the last build
   bigint nfallback_local,
-      nfallback;    // particles that fell back to the nodal gradient    // drop partners with |B_IJ| below this fraction of the largest
+      nfallback;    // particles that fell back to the nodal gradient
   GSPH::SmoothingWork *work;
   std::vector<double> buf_B, buf_pb, buf_pn;
   std::vector<int> buf_off, buf_pj;

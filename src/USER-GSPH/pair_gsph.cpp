@@ -37,8 +37,8 @@ using GSPH::mul3;
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
-    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), cut_global(0.0),
-    rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0)
+    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), wcell(true),
+    cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -139,7 +139,10 @@ void PairGSPH::compute(int eflag, int vflag)
     }
     double P[NF];
     mul3(S, Ci, P);
-    const double wJ = wvol[i] * Jr;
+    // quadrature weight: the reference cell (integration constraint exact) or the particle's
+    // own volume m/rho_ref (mass-consistent, conservative across resets; see the doc page)
+    const double w = wcell ? wvol[i] : vfrac[i];
+    const double wJ = w * Jr;
     for (int k = 0; k < NF; k++) P[k] *= wJ;
 
     double kk = 0.0, d[3] = {0.0, 0.0, 0.0};
@@ -149,7 +152,7 @@ void PairGSPH::compute(int eflag, int vflag)
       for (int a = 0; a < 3; a++) d[a] = da[a] - dn[a];
       const double vol = vfrac[i];
       const double l2 = (dim == 3) ? std::cbrt(vol) * std::cbrt(vol) : vol;
-      kk = stab * mat->modulus * wvol[i] / l2;
+      kk = stab * mat->modulus * w / l2;
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
       if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     }
@@ -226,6 +229,16 @@ void PairGSPH::settings(int narg, char **arg)
         error->all(FLERR, iarg + 1, "Pair gsph: viscosity coefficients must be >= 0");
       visc = (visc_q1 > 0.0 || visc_q2 > 0.0);
       iarg += 3;
+    } else if (strcmp(arg[iarg], "weight") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph weight", error);
+      if (strcmp(arg[iarg + 1], "cell") == 0)
+        wcell = true;
+      else if (strcmp(arg[iarg + 1], "volume") == 0)
+        wcell = false;
+      else
+        error->all(FLERR, iarg + 1, "Pair gsph: weight must be cell or volume, got {}",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "stabilize") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gsph stabilize", error);
       stab = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -319,13 +332,22 @@ void PairGSPH::read_restart(FILE *fp)
 
 void PairGSPH::write_restart_settings(FILE *fp)
 {
-  fwrite(&cutfactor, sizeof(double), 1, fp);
+  // all settings, so a restarted run needs no new pair_style command
+  const double v[5] = {cutfactor, stab, visc_q1, visc_q2, wcell ? 1.0 : 0.0};
+  fwrite(v, sizeof(double), 5, fp);
 }
 
 void PairGSPH::read_restart_settings(FILE *fp)
 {
-  if (comm->me == 0) utils::sfread(FLERR, &cutfactor, sizeof(double), 1, fp, nullptr, error);
-  MPI_Bcast(&cutfactor, 1, MPI_DOUBLE, 0, world);
+  double v[5];
+  if (comm->me == 0) utils::sfread(FLERR, v, sizeof(double), 5, fp, nullptr, error);
+  MPI_Bcast(v, 5, MPI_DOUBLE, 0, world);
+  cutfactor = v[0];
+  stab = v[1];
+  visc_q1 = v[2];
+  visc_q2 = v[3];
+  visc = (visc_q1 > 0.0 || visc_q2 > 0.0);
+  wcell = v[4] != 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

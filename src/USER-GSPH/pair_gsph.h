@@ -41,7 +41,7 @@ class PairGSPH : public Pair {
 
  protected:
   double cutfactor, stab, visc_q1, visc_q2, cut_global, rmax;
-  bool visc;
+  bool visc, wcell;
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
   double dt_stable, eng_stab;

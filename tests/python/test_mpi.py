@@ -11,6 +11,7 @@ dimension 3
 boundary f f f
 atom_style gsph
 atom_modify map array
+comm_modify vel yes
 processors {procs}
 lattice sc 0.1
 region box block -1 40 -1 7 -1 7
@@ -19,9 +20,9 @@ region blk block 0 12 0 6 0 6
 create_atoms 1 region blk
 set group all volume 0.001
 set group all diameter 0.4
-pair_style gsph
+pair_style {pair}
 pair_coeff * *
-fix ref all gsph/reference kernel updated every 20
+fix ref all gsph/reference kernel updated every 20{refopt}
 fix mat all gsph/material {material}
 fix int all gsph/integrate
 timestep 2e-7
@@ -42,8 +43,8 @@ def read_dump(path):
     return data[np.argsort(data[:, 0])]
 
 
-def scene(procs):
-    return SCENE.format(procs=procs, material=MATERIAL)
+def scene(procs, pair="gsph", refopt=""):
+    return SCENE.format(procs=procs, material=MATERIAL, pair=pair, refopt=refopt)
 
 
 @pytest.mark.parametrize("np_", [2])
@@ -71,26 +72,32 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
         assert np.abs(a[:, k] - b[:, k]).max() <= 1e-8 * s, f"column {k}"
 
 
-def test_restart_continues_exactly(tmp_path):
+# non-default pair settings: the restart must bring them back without a new pair_style.
+# Viscous forces depend on velocity: the continuous run evaluates them with the half-step
+# velocity of velocity Verlet, the restarted run's setup with the full-step one, so the two runs
+# part at round-off times the viscous share of the force (measured: positions 5e-10, stresses
+# 2e-6 relative, as stress = modulus x strain amplifies position differences by E h / sigma).
+@pytest.mark.parametrize("pair,tol,tol_fields",
+                         [("gsph stabilize 0.1 weight volume", 1e-12, 1e-10),
+                          ("gsph stabilize 0.1 viscosity 0.2 0.5", 1e-8, 1e-5)])
+def test_restart_continues_exactly(tmp_path, pair, tol, tol_fields):
     full = tmp_path / "full"
     split = tmp_path / "split"
     full.mkdir()
     split.mkdir()
-    (full / "in.run").write_text(scene("1 1 1") + f"""
+    (full / "in.run").write_text(scene("1 1 1", pair, " shape yes") + f"""
 run 300
 write_dump all custom final.dump {COLS} modify sort id format float %.17g
 """)
     run_lmp(full / "in.run", full)
-    (split / "in.first").write_text(scene("1 1 1") + """
+    (split / "in.first").write_text(scene("1 1 1", pair, " shape yes") + """
 run 130
 write_restart mid.restart
 """)
     run_lmp(split / "in.first", split)
     (split / "in.second").write_text(f"""
 read_restart mid.restart
-pair_style gsph
-pair_coeff * *
-fix ref all gsph/reference kernel updated every 20
+fix ref all gsph/reference kernel updated every 20 shape yes
 fix mat all gsph/material {MATERIAL}
 fix int all gsph/integrate
 compute p all property/atom Fxx Fyy Fzz sxx syy sxy epsp
@@ -106,7 +113,7 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
     # order of the force sums; the trajectories must agree to round-off
     np.testing.assert_array_equal(a[:, 0], b[:, 0])
     scale = np.abs(a[:, 1:4]).max()
-    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-12 * scale
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= tol * scale
     for k in range(4, a.shape[1]):
         s = max(np.abs(a[:, k]).max(), 1e-30)
-        assert np.abs(a[:, k] - b[:, k]).max() <= 1e-10 * s, f"column {k}"
+        assert np.abs(a[:, k] - b[:, k]).max() <= tol_fields * s, f"column {k}"

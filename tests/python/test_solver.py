@@ -34,10 +34,15 @@ def get(inst, name, cols):
     return arr[np.argsort(ids)]
 
 
-@pytest.mark.parametrize("stab", [False, True])
-@pytest.mark.parametrize("perturb", ["", "displace_atoms all random 0.02 0.02 0.02 4711 units box"])
-def test_affine_patch(lmp, perturb, stab):
-    script = BLOCK.format(perturb=perturb, kernel="total", nx=10, ny=8)
+@pytest.mark.parametrize("stab,weight,perturb", [
+    (False, "cell", ""), (True, "cell", ""), (False, "volume", ""),
+    (False, "cell", "displace_atoms all random 0.02 0.02 0.02 4711 units box"),
+    (True, "cell", "displace_atoms all random 0.02 0.02 0.02 4711 units box")])
+def test_affine_patch(lmp, perturb, stab, weight):
+    # weight volume is exact where cells and particle volumes agree (a lattice), not on the
+    # perturbed cloud (documented in pair_gsph.rst)
+    script = BLOCK.format(perturb=perturb, kernel="total", nx=10, ny=8).replace(
+        "cutfactor 3.0", f"cutfactor 3.0 weight {weight}")
     if stab:    # the stabilization must not disturb affine motion (linear consistency)
         script = script.replace("cutfactor 3.0", "cutfactor 3.0 stabilize 0.3")
         script = script.replace("search 3.0", "search 3.0 shape yes")
@@ -65,14 +70,15 @@ def test_affine_patch(lmp, perturb, stab):
     assert np.abs(f.sum(0)).max() < 1e-9 * fs
 
 
-@pytest.mark.parametrize("kernel", [
-    pytest.param("updated", marks=pytest.mark.xfail(
-        strict=True, reason="each reference reset changes the discrete gradient operator, so the "
-        "stored energy jumps slightly: measured 0.6-0.9% drift over 2000 steps with 20 resets, "
-        "above the 0.5% target")),
-    "total"])
-def test_energy_conserved_elastic_vibration(lmp, kernel):
-    lmp.commands_string(BLOCK.format(perturb="", kernel=kernel, nx=7, ny=5))
+@pytest.mark.parametrize("kernel,weight", [
+    pytest.param("updated", "cell", marks=pytest.mark.xfail(
+        strict=True, reason="with cell weights each reference reset re-weights the stresses by the "
+        "new cells: measured 0.6-0.9% drift over 2000 steps with 20 resets, above the 0.5% "
+        "target")),
+    ("updated", "volume"), ("total", "cell")])
+def test_energy_conserved_elastic_vibration(lmp, kernel, weight):
+    lmp.commands_string(BLOCK.format(perturb="", kernel=kernel, nx=7, ny=5).replace(
+        "cutfactor 3.0", f"cutfactor 3.0 weight {weight}"))
     lmp.command("fix int all gsph/integrate cfl 0.15")
     lmp.command("velocity all ramp vx -0.5 0.5 x 0 0.7 sum no units box")
     lmp.command("variable e equal ke+pe")
