@@ -301,7 +301,8 @@ void FixGSPHReference::build()
   // largest extent of that support, R * ||F_acc||_F (>= R * sigma_max)
   const int nall = nlocal + atom->nghost;
   const bool metric = (grow_support == 2);
-  std::vector<double> Gall, ext(nall);
+  std::vector<double> &Gall = buf_G, &ext = buf_ext;
+  ext.resize(nall);
   if (metric) Gall.resize(9 * static_cast<size_t>(nall));
   for (int j = 0; j < nall; j++) {
     if (!metric) {
@@ -329,7 +330,28 @@ void FixGSPHReference::build()
     ext[j] = radius[j] * MAX(sv(0), 1.0);
   }
   std::vector<double> cG;
-  neighbor->build_one(list);
+  // The occasional list has the pair cutoff + skin (LAMMPS drops a smaller custom cutoff):
+  // ~3x the atoms within the search radius. Taken at a reneighboring step, the entries within
+  // search + skin are kept per atom; every atom stays within skin/2 of that position until
+  // the next reneighboring when that is checked every step, so later resets before it scan
+  // only those: the same candidates in the same order.
+  const bool steady = neighbor->dist_check && neighbor->every == 1 && neighbor->delay == 0;
+  const bool use_comp = steady && comp_stamp == neighbor->ncalls && comp_nall == nall;
+  const bool record = steady && !use_comp && update->ntimestep == neighbor->lastcall;
+  if (!use_comp) neighbor->build_one(list);
+  const double rc = (cutlist + neighbor->skin) * (1.0 + 1.0e-10);
+  const double rc2 = rc * rc;
+  if (record) {
+    comp_stamp = -1;    // valid only once complete
+    comp_off.assign(nlocal + 1, 0);
+    size_t total = 0;
+    for (int i = 0; i < nlocal; i++) total += list->numneigh[i];
+    // not value-initialised: only the kept entries are ever written or read
+    if (comp_cap < total) {
+      comp_j.reset(new int[total]);
+      comp_cap = total;
+    }
+  }
 
   // candidates of atom i: i itself first, then its neighbours within the search radius
   std::vector<double> cx, cvol, cR, cE, Nbuf;
@@ -339,28 +361,34 @@ void FixGSPHReference::build()
   std::vector<int> cidx;
   // build buffers persist between resets: re-touching tens of MB each time cost page faults
   std::vector<double> &B = buf_B;
-  std::vector<int> &off = buf_off;
-  std::vector<int> &pj = buf_pj;
+  // partners go straight into the per-atom arrays; only those beyond the current maxpartner
+  // wait here (row, first entry) until the arrays have grown
+  std::vector<int> &pj = buf_pj, &ovrow = buf_ovrow;
   std::vector<double> &pb = buf_pb;
   std::vector<double> &pn = buf_pn;
-  off.assign(nlocal + 1, 0);
+  const int mp_old = maxpartner;
+  int maxlocal = 0;
   pj.clear();
   pb.clear();
   pn.clear();
+  ovrow.clear();
   const double cut2 = cutlist * cutlist;
   double rmax_seen = 0.0;
 
   for (int i = 0; i < nlocal; i++) {
-    off[i + 1] = off[i];
+    npartner[i] = 0;
+    if (record) comp_off[i + 1] = comp_off[i];
     if (!(mask[i] & groupbit)) continue;
     const double *xi = x[i];
     // all candidates within the search radius, i itself first; returns their number and
     // their largest extent. The buffers are sized once and filled by index, every neighbour
     // written and then kept or not by advancing the count: a push_back per value, and a
     // branch per neighbour that is in the search sphere at random, cost more than the search.
-    auto gather_candidates = [&](double &emax) {
-      const int *jlist = list->firstneigh[i];
-      const int jnum = list->numneigh[i];
+    auto gather_candidates = [&](double &emax, bool rec) {
+      const int *jlist = use_comp ? comp_j.get() + comp_off[i] : list->firstneigh[i];
+      const int jnum = use_comp ? comp_off[i + 1] - comp_off[i] : list->numneigh[i];
+      int *cj = rec ? comp_j.get() + comp_off[i] : nullptr;
+      int mc = 0;
       const size_t cap = static_cast<size_t>(jnum) + 1;
       if (cidx.size() < cap) {
         cx.resize(3 * cap);
@@ -373,6 +401,9 @@ void FixGSPHReference::build()
       int *pi = cidx.data();
       const double *xx = x[0];
       const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
+      // locals, not the captured references: those are reloaded after every store
+      const double c2 = cut2;
+      const int bit = groupbit;
       const bool d3 = (dim == 3);
       px[0] = px[1] = px[2] = 0.0;
       pi[0] = i;
@@ -387,10 +418,15 @@ void FixGSPHReference::build()
         px[3 * m + 1] = dy;
         px[3 * m + 2] = dz;
         pi[m] = j;
-        const int in = static_cast<int>((mask[j] & groupbit) != 0) & static_cast<int>(r2 < cut2);
+        const int in = static_cast<int>((mask[j] & bit) != 0) & static_cast<int>(r2 < c2);
         nzero += in & static_cast<int>(r2 == 0.0);
         m += in;
+        if (rec) {
+          cj[mc] = j;
+          mc += static_cast<int>(r2 < rc2);
+        }
       }
+      if (rec) comp_off[i + 1] = comp_off[i] + mc;
       double e = 0.0;
       for (int c = 0; c < m; c++) {
         const int j = pi[c];
@@ -415,7 +451,7 @@ void FixGSPHReference::build()
       return m;
     };
     double rjmax = 0.0;
-    int n = gather_candidates(rjmax);
+    int n = gather_candidates(rjmax, record);
     GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(), cR.data(),
                          metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
     B.assign(3 * static_cast<size_t>(n), 0.0);
@@ -449,24 +485,25 @@ void FixGSPHReference::build()
                    tag[i], cmax, rjmax, cutlist);
       rmax_seen = MAX(rmax_seen, cmax);
       // keep only the candidates whose kernel can reach a face centroid: the MLS sums at
-      // every face then run over tens of nodes instead of the whole search sphere
+      // every face then run over tens of nodes instead of the whole search sphere. Every
+      // candidate is copied down and kept by advancing the count (kept at random: a branch
+      // here mispredicts)
       int m = 0;
       for (int c = 0; c < n; c++) {
-        const double *p = &cx[3 * c];
-        const double lim = cmax + cE[c];
-        if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] >= lim * lim) continue;
-        if (m != c) {
-          cx[3 * m] = p[0];
-          cx[3 * m + 1] = p[1];
-          cx[3 * m + 2] = p[2];
-          cvol[m] = cvol[c];
-          cR[m] = cR[c];
-          cE[m] = cE[c];
-          cidx[m] = cidx[c];
-          if (metric)
-            for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
-        }
-        m++;
+        const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
+        const double v = cvol[c], r = cR[c], e = cE[c];
+        const int j = cidx[c];
+        const double lim = cmax + e;
+        cx[3 * m] = p0;
+        cx[3 * m + 1] = p1;
+        cx[3 * m + 2] = p2;
+        cvol[m] = v;
+        cR[m] = r;
+        cE[m] = e;
+        cidx[m] = j;
+        if (metric)
+          for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
+        m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
       }
       n = m;
       nodes.n = n;
@@ -478,7 +515,7 @@ void FixGSPHReference::build()
         // takes the MLS gradient at its own position (still linearly exact), with the
         // supports of its candidates widened for this one fit if even that is degenerate
         // (all candidates again, not only those that reach the faces); counted and logged
-        n = gather_candidates(rjmax);
+        n = gather_candidates(rjmax, false);
         nodes = GSPH::MLSNodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
                                cR.data(),
                                metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
@@ -562,23 +599,46 @@ void FixGSPHReference::build()
         }
       }
     }
+    int np = 0;
+    // rows in locals: the member pointers would be reloaded after every store
+    tagint *prow = partner[i];
+    int *irow = pindex[i];
+    double *brow = bgrad[i];
+    double *nrow = store_shape ? nshape[i] : nullptr;
     for (int c = 0; c < n; c++) {
       const double *b = &B[3 * c];
       const double nv = store_shape ? Nbuf[c] : 0.0;
       if (!keep[c]) continue;
       if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0 && nv == 0.0) continue;
-      pj.push_back(cidx[c]);
-      pb.insert(pb.end(), b, b + 3);
-      if (store_shape) pn.push_back(nv);
-      off[i + 1]++;
+      const int j = cidx[c];
+      if (np < mp_old) {
+        prow[np] = tag[j];
+        irow[np] = j;
+        double *bg = brow + 3 * np;
+        bg[0] = b[0];
+        bg[1] = b[1];
+        bg[2] = b[2];
+        if (nrow) nrow[np] = nv;
+      } else {
+        if (np == mp_old) {
+          ovrow.push_back(i);
+          ovrow.push_back(static_cast<int>(pj.size()));
+        }
+        pj.push_back(j);
+        pb.insert(pb.end(), b, b + 3);
+        if (store_shape) pn.push_back(nv);
+      }
+      np++;
     }
+    npartner[i] = np;
+    maxlocal = MAX(maxlocal, np);
   }
 
   // cells vs particle volumes: below 1 the particles crowd closer than their volumes allow
   // (compaction that F does not see); pair_style gsph weight decides which one carries stress
   double vs[2] = {0.0, 0.0}, vs_all[2];
   for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && off[i + 1] > off[i]) {
+    if ((mask[i] & groupbit) && npartner[i] > 0) {
       vs[0] += wvol[i];
       vs[1] += vfrac[i];
     }
@@ -596,30 +656,34 @@ void FixGSPHReference::build()
                      "(SCNI quadrature points of distorted surface cells not fittable)\n",
                      nfb_all, update->ntimestep);
   }
-  int maxlocal = 0;
-  for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, off[i + 1] - off[i]);
   int maxall = 0;
   MPI_Allreduce(&maxlocal, &maxall, 1, MPI_INT, MPI_MAX, world);
+  // grow_partners keeps the first min(npartner, mp_old) entries of every row
   if (maxall > maxpartner) grow_partners(maxall);
-
-  for (int i = 0; i < nlocal; i++) {
-    const int np = off[i + 1] - off[i];
-    npartner[i] = np;
-    for (int k = 0; k < np; k++) {
-      const int j = pj[off[i] + k];
+  for (size_t r = 0; r < ovrow.size(); r += 2) {
+    const int i = ovrow[r], first = ovrow[r + 1];
+    for (int k = mp_old; k < npartner[i]; k++) {
+      const int q = first + k - mp_old;
+      const int j = pj[q];
       partner[i][k] = tag[j];
       pindex[i][k] = j;
-      for (int c = 0; c < 3; c++) bgrad[i][3 * k + c] = pb[3 * (off[i] + k) + c];
-      if (store_shape) nshape[i][k] = pn[off[i] + k];
+      for (int c = 0; c < 3; c++) bgrad[i][3 * k + c] = pb[3 * static_cast<size_t>(q) + c];
+      if (store_shape) nshape[i][k] = pn[q];
     }
+  }
+
+  for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
-  }
   // ghosts carry the new reference too (their owners set theirs in this same call)
   for (int i = nlocal; i < nlocal + atom->nghost; i++)
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
 
+  if (record) {
+    comp_stamp = neighbor->ncalls;
+    comp_nall = nall;
+  }
   built = 1;
   last_reset = update->ntimestep;
   maxdev = 0.0;

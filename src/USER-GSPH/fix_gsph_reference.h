@@ -14,6 +14,7 @@ FixStyle(gsph/reference,FixGSPHReference);
 
 #include "fix.h"
 
+#include <memory>
 #include <vector>
 
 namespace GSPH {
@@ -93,8 +94,13 @@ class FixGSPHReference : public Fix {
   bigint nfallback_local,
       nfallback;    // particles that fell back to the nodal gradient
   GSPH::SmoothingWork *work;
-  std::vector<double> buf_B, buf_pb, buf_pn;
-  std::vector<int> buf_off, buf_pj;
+  std::vector<double> buf_B, buf_pb, buf_pn, buf_ext, buf_G;
+  std::vector<int> buf_pj, buf_ovrow;
+  std::unique_ptr<int[]> comp_j;    // list entries within search + skin, per atom
+  std::vector<int> comp_off;
+  size_t comp_cap = 0;
+  bigint comp_stamp = -1;    // neighbor->ncalls when they were taken
+  int comp_nall = -1;
 
   void reset_reference();
   void build();
