@@ -136,7 +136,8 @@ def main():
     head = ("# Benchmark: Taylor bar, GSPH vs MACHDYN smd/tlsph, and the cost of optional effects\n\n"
             "`.venv/bin/python tools/bench_taylor.py` (shared 2-core machine, single runs).\n"
             "Each code runs the whole impact to 80 us with its own settings and CFL step "
-            "(GSPH: SCNI, stabilize 0.03, viscosity 0.06, weight volume; `updated` = the bar and "
+            f"(GSPH: SCNI, stabilize {taylor.STABILIZE}, viscosity 0.06, weight volume, prune "
+            f"{taylor.PRUNE}; `updated` = the bar and "
             "its mirror image (2N particles), `wall-volume` = fix gsph/wall (N particles); "
             "tlsph: anchors.md settings).\n\n")
     summ.write_text(head + text + "\n")

@@ -11,6 +11,13 @@ for res in coarse medium fine; do
     "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" --out "$OUT/updated-$arr-$res"
   done
 done
+# frictionless platens by symmetry (billet + mirror image, periodic box shrinking in y)
+for res in coarse medium fine; do
+  for arr in structured unstructured; do
+    "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" --platen symmetric \
+      --out "$OUT/symmetric-$arr-$res" || true
+  done
+done
 for v in total eulerian nodal updated-unstab total-unstab eulerian-unstab nodal-unstab tlsph ulsph; do
   "$PY" -m gsph run billet --resolution coarse --variant "$v" --out "$OUT/$v-structured-coarse" || true
 done

@@ -1,4 +1,5 @@
-"""Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--np N] --out DIR"""
+"""Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
+[--platen stick|slip|symmetric] [--stabilize ALPHA] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -35,6 +36,10 @@ def run(args):
     summary.update(scene.summarize(names, table))
     if res.error:
         summary["stable"] = False
+        # a run stopped by an error (e.g. an inverted particle) became unphysical right there
+        if "unstable_at" in summary and summary["unstable_at"] is None and table.shape[0]:
+            summary["unstable_at"] = summary.get("max_stable_strain")
+            summary["unstable_reason"] = f"stopped: {res.error}"[:200]
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     report(summary, scene)
     return 0
@@ -72,8 +77,8 @@ def main(argv=None):
     r.add_argument("--resolution", default="coarse")
     r.add_argument("--variant", default="updated")
     r.add_argument("--arrangement", choices=["structured", "unstructured"], default=None)
-    r.add_argument("--platen", choices=["stick", "slip"], default=None,
-                   help="billet platens: sticking (default) or frictionless")
+    r.add_argument("--platen", choices=["stick", "slip", "symmetric"], default=None,
+                   help="billet platens: sticking (default), frictionless walls, or frictionless by symmetry")
     r.add_argument("--stabilize", type=float, default=None,
                    help="pair_style gsph stabilize alpha (default: the scene's; 0 = off)")
     r.add_argument("--np", type=int, default=1)
@@ -83,6 +88,9 @@ def main(argv=None):
         scene = SCENES[args.scene][0]
         if args.variant not in scene.VARIANTS:
             p.error(f"unknown variant {args.variant} for {args.scene}: {', '.join(scene.VARIANTS)}")
+        if args.variant in ("tlsph", "ulsph") and args.platen not in (None, "stick"):
+            p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
+                    f"not --platen {args.platen}")
         return run(args)
     return 1
 

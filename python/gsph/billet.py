@@ -6,6 +6,10 @@ from .geometry import shot_commands, lattice_2d, write_gsph_data, write_smd_data
 L, E, NU, RHO = 2.54, 1.0, 0.49, 1.0
 SPEED = 0.05          # closing speed of the platens together (each moves SPEED/2)
 STRAIN_END = 0.92
+# fixed step of the symmetric model (fix deform needs a constant dt): 0.07 dx / c with the
+# neo-Hookean dilatational speed c = sqrt((K + 4/3 G) / rho) ~ 4.2 at nu 0.49; CFL 0.3 on the
+# initial spacing gave 0.009 at dx = 0.127
+SYM_DT_FACTOR = 0.07
 NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the spacing that the
                       # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
@@ -45,7 +49,32 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
     if variant in ("tlsph", "ulsph"):
         script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn)
     else:
-        write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
+        symmetric = platen == "symmetric"
+        if symmetric:
+            # frictionless platens by symmetry: the billet and its mirror image in a box
+            # periodic in y of height 2 L that shrinks at twice the closing speed; the planes
+            # y = 0 and y = +-L(t) are then symmetry planes (no normal motion relative to the
+            # platens, no shear traction). Wider box: the billet spreads 10x at strain 0.9.
+            image = pts * np.array([1.0, -1.0, 1.0])
+            allp = np.vstack([pts, image])
+            types = np.repeat([1, 2], pts.shape[0])
+            box = [(-5.0 * L, 6.0 * L), (-L, L), (-0.5, 0.5)]
+            write_gsph_data(workdir / "billet.data", allp, vol, RHO * vol, R, box, types=types)
+            cut = 10.0    # ghost cutoff / partner search: supports grow with the lateral stretch
+            walls = f"""group billet type 1
+fix def all deform 1 y vel {-2.0 * SPEED:.9g} remap none
+# platen force per unit thickness from the virial: F = -P_yy * Lx (positive in compression)
+compute pv all pressure NULL virial
+variable force equal c_pv[2]*lx"""
+            fcol = "${force}"
+            integ_cmd = f"fix int all gsph/integrate\ntimestep {{dt}}"
+        else:
+            write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
+            cut = 6.0
+            walls = f"""fix bot all gsph/wall y lo 0.0 vel {v} {platen}
+fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}"""
+            fcol = "$(f_top[2])"
+            integ_cmd = f"fix int all gsph/integrate cfl {cfl}"
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
@@ -56,32 +85,37 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
         script = f"""# billet with GSPH (variant {variant}, {arrangement})
 units si
 dimension 2
-boundary f f p
+boundary f {"p" if symmetric else "f"} p
 atom_style gsph
 atom_modify map array
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
-pair_style gsph cutfactor 6.0{stab}
+pair_style gsph cutfactor {cut}{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search 6.0{shape}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
-fix int all gsph/integrate cfl {cfl}
-fix bot all gsph/wall y lo 0.0 vel {v} {platen}
-fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}
+{integ_cmd.format(dt=f"{SYM_DT_FACTOR * dx:.9g}")}
+{walls}
 compute h all gsph/health {s_nn:.9g}
 {common}
-fix out all print 50 "$t ${{strain}} $(f_top[2]) $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
+fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 compute pJ all property/atom J
 {dump_commands("c_pJ")}
 thermo 500
-thermo_style custom step time ke pe v_strain f_top[2] c_h[1] c_h[2]
+thermo_style custom step time ke pe v_strain {"v_force" if symmetric else "f_top[2]"} c_h[1] c_h[2]
 run 10000000
 """
+    if symmetric:    # dumps of the billet only (its image is the same by symmetry)
+        script = script.replace("dump cfg all", "dump cfg billet").replace("dump last all",
+                                                                           "dump last billet")
     (workdir / "in.billet").write_text(script)
-    return {"particles": int(pts.shape[0]), "arrangement": arrangement, "platen": platen,
+    nsim = int(pts.shape[0]) * (2 if platen == "symmetric" and variant not in ("tlsph", "ulsph")
+                                else 1)
+    return {"particles": nsim, "particles_per_billet": int(pts.shape[0]),
+            "arrangement": arrangement, "platen": platen,
             "spacing": dx,
             "support_radius": R}
 

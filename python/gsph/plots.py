@@ -89,6 +89,8 @@ class Run:
             self.variant, f"GSPH {self.variant}")
         if s.get("arrangement") == "unstructured":
             lab += " (unstructured)"
+        if s.get("resolution") not in (None, "coarse"):
+            lab += f", {s['resolution']}"
         return lab
 
     def frame_time(self, fr):

@@ -3,8 +3,8 @@
 Without artificial viscosity the kinetic energy lost by the bar must reappear as stored elastic
 energy (pe, which includes the stabilization energy) plus plastic work
 W_p = sum_I V0_I (sigma_y eps_p + H eps_p^2 / 2). With cell weights after reference resets
-(pair_style gsph weight cell) the plastic work overshoots what is available (+16 % at 30 us, +31 % at 80 us): particles
-with shrunken cells deform at a discount (see pair_gsph.rst). The symmetric model (the bar and
+(pair_style gsph weight cell) the plastic work overshoots what is available (+21 % at 30 us,
++39 % at 80 us): particles with shrunken cells deform at a discount (see pair_gsph.rst). The symmetric model (the bar and
 its mirror image) is the frictionless wall."""
 import sys
 
@@ -30,7 +30,7 @@ def plastic_work(final_dump, resolution):
 def test_taylor_energy_balance(tmp_path):
     # updated-noav: symmetric model, weight volume, stabilization on, no viscosity (whose
     # dissipation is not tracked). fix gsph/wall is not energy-tight by design: each particle
-    # arriving on it stops perfectly inelastically (measured: 10 % of the energy at 30 us).
+    # arriving on it stops perfectly inelastically (measured: 9.6 % of the energy at 30 us).
     info = taylor.write(tmp_path, resolution="coarse", variant="updated-noav", t_end=30e-6)
     run_lmp(tmp_path / "in.taylor", tmp_path)
     names, table = read_table(tmp_path / "table.txt")
@@ -41,5 +41,18 @@ def test_taylor_energy_balance(tmp_path):
     assert epmax > 1.0              # the foot really flowed
     assert ke < 0.5 * ke0           # and most of the kinetic energy went
     available = ke0 - ke - pe
-    # measured: 0.08 % with weight volume, +16 % with weight cell
+    # measured: 0.08 % with weight volume, +21 % with weight cell
     assert abs(wp - available) < 0.02 * available, (wp, available, info["particles"])
+
+
+def test_taylor_medium_first_resets(tmp_path):
+    """The medium bar (13664 particles, with its image) through its first reference resets:
+    the distorted surface cells of a real impact must build (a construction that failed here
+    with VORO_DEGENERATE at step 100 passed every unit test)."""
+    taylor.write(tmp_path, resolution="medium", t_end=8e-6)
+    run_lmp(tmp_path / "in.taylor", tmp_path)
+    names, table = read_table(tmp_path / "table.txt")
+    col = {n: table[:, k] for k, n in enumerate(names)}
+    assert col["t"][-1] >= 8e-6 and col["Jmin"].min() > 0.0
+    log = (tmp_path / "log.lammps").read_text()
+    assert "Loop time" in log
