@@ -99,7 +99,9 @@ namespace {
   };
 
   // sup[0..cap) receives the covering nodes; if they do not fit, pass 2 scans all nodes.
-  template <int D>
+  // GRAD = whether dN is wanted (dN != nullptr): a template parameter, so the loops without
+  // gradients carry none of their code and keep their sums in registers
+  template <int D, bool GRAD>
   int mls_shape_impl(const double p[3], const MLSNodes &nodes, double hs, double *N,
                      double (*dN)[3], double *rcond, double rcond_min, int *sup, int cap, int &nsup)
   {
@@ -107,7 +109,7 @@ namespace {
 
     const int n = nodes.n;
     const double ihs = 1.0 / hs;
-    const bool grad = dN != nullptr;
+    const bool grad = GRAD;
 
     // upper triangles of M (accumulated in mom) and dM/dx_k
     double m[NB][NB] = {};
@@ -116,7 +118,8 @@ namespace {
     // pass 1: weights (stored in N), weight gradients (stored in dN), moment matrices.
     // Nodes go in blocks: a branch-free screen lists those whose kernel covers p (typically a
     // third of the candidates; a branch per node mispredicts), then only those are weighted,
-    // with the same arithmetic in the same order as a plain loop (bitwise identical results).
+    // with the same arithmetic in the same order with or without the screening copy (bitwise
+    // identical results).
     Moments<D> mom;
     const bool screen = nodes.xs && nodes.rr && !nodes.G;
     nsup = 0;
@@ -157,10 +160,19 @@ namespace {
           nc += static_cast<int>(r2 < R * R) & static_cast<int>(nodes.vol[j] > 0.0);
         }
       }
-      // independent weights: sqrt/div latencies overlap across nodes
-      for (int t = 0; t < nc; ++t) {
-        const int j = cand[t];
-        cphi[t] = nodes.vol[j] * kernel_w(std::sqrt(cr2[t]) / nodes.R[j]);
+      // independent weights: the sqrt latencies overlap across nodes; 1/R from the screening
+      // copy takes the division (which shared the sqrt unit) out of the loop
+      if (screen) {
+        const double *ir = nodes.rr + n;
+        for (int t = 0; t < nc; ++t) {
+          const int j = cand[t];
+          cphi[t] = nodes.vol[j] * kernel_w(std::sqrt(cr2[t]) * ir[j]);
+        }
+      } else {
+        for (int t = 0; t < nc; ++t) {
+          const int j = cand[t];
+          cphi[t] = nodes.vol[j] * kernel_w(std::sqrt(cr2[t]) * (1.0 / nodes.R[j]));
+        }
       }
       for (int t = 0; t < nc; ++t) {
         const double phi = cphi[t];
@@ -325,8 +337,12 @@ namespace {
   int dispatch(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
                double (*dN)[3], double *rcond, double rcond_min, int *sup, int cap, int &nsup)
   {
-    if (dim == 2) return mls_shape_impl<2>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
-    return mls_shape_impl<3>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
+    if (dim == 2) {
+      if (dN) return mls_shape_impl<2, true>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
+      return mls_shape_impl<2, false>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
+    }
+    if (dN) return mls_shape_impl<3, true>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
+    return mls_shape_impl<3, false>(p, nodes, hs, N, dN, rcond, rcond_min, sup, cap, nsup);
   }
 
 }    // namespace
@@ -338,6 +354,7 @@ void mls_screen_copy(MLSNodes &nodes, double *xs, double *rr)
     for (int k = 0; k < 3; ++k) xs[k * n + j] = nodes.x[j][k];
     const double R = nodes.R[j];
     rr[j] = nodes.vol[j] > 0.0 ? R * R : -std::numeric_limits<double>::infinity();
+    rr[n + j] = 1.0 / R;
   }
   nodes.xs = xs;
   nodes.rr = rr;

@@ -24,13 +24,15 @@ struct MLSNodes {
   // sphere under the deformation (an ellipsoid that follows the particle arrangement)
   const double (*G)[9] = nullptr;
   // optional screening copy (isotropic kernels only, see mls_screen_copy): coordinates as
-  // three arrays xs[0..n), xs[n..2n), xs[2n..3n) and the squared radius, or -inf for nodes of
-  // zero volume. Callers that evaluate many points on one cloud build it once.
+  // three arrays xs[0..n), xs[n..2n), xs[2n..3n), the squared radius rr[0..n) (-inf for nodes
+  // of zero volume) and 1/R in rr[n..2n). Callers that evaluate many points on one cloud build
+  // it once.
   const double *xs = nullptr;
   const double *rr = nullptr;
 };
 
-// Fills xs (3 * n doubles) and rr (n doubles) for nodes (G == nullptr) and points nodes at them.
+// Fills xs (3 * n doubles) and rr (2 * n doubles) for nodes (G == nullptr) and points nodes at
+// them.
 void mls_screen_copy(MLSNodes &nodes, double *xs, double *rr);
 
 // MLS shape functions at point p, eq. 22 with the linear scaled basis of eq. 23,

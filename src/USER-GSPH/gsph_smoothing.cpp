@@ -19,18 +19,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace GSPH {
 
 namespace {
-  // A candidate cut plane: squared distance of candidate j in the scaled frame of the cell
-  // (generator at 0, box [-1,1]^3). Kept small, as the cuts are partitioned and sorted.
-  struct Cut {
+  // A candidate cut plane is sorted as one integer: the bits of its squared distance (a
+  // positive double, so they order like the value) with the lowest mantissa bits replaced by
+  // the candidate index. Ties within ~1e-13 relative go by index; one-word keys sort faster
+  // than (d2, j) pairs.
+  using CutKey = std::uint64_t;
+  inline CutKey cut_key(double d2, int j, int jbits)
+  {
+    std::uint64_t b;
+    std::memcpy(&b, &d2, sizeof b);
+    return ((b >> jbits) << jbits) | static_cast<std::uint64_t>(j);
+  }
+  // the key's distance, at most the exact one (used to stop the cuts: safe)
+  inline double key_d2(CutKey k, int jbits)
+  {
+    const std::uint64_t b = (k >> jbits) << jbits;
     double d2;
-    int j;
-    bool operator<(const Cut &o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
-  };
+    std::memcpy(&d2, &b, sizeof d2);
+    return d2;
+  }
 
   // Distinct nodes closer than this (relative to bound) would give a degenerate bisector.
   static constexpr double COINCIDENT_TOL = 1e-9;
@@ -40,9 +54,9 @@ namespace {
 
 struct SmoothingWork::VoroScratch {
   voro::voronoicell_neighbor vc;
-  std::vector<Cut> cuts;
-  std::vector<double> verts;
-  std::vector<int> fverts, nbrs;
+  std::vector<double> d2;           // squared distances of the candidates (scaled)
+  std::vector<CutKey> near, far;    // cut planes of the first and the second stage
+  std::vector<int> fidx;            // vertex indices of one face
 };
 
 SmoothingWork::SmoothingWork() = default;
@@ -50,174 +64,266 @@ SmoothingWork::~SmoothingWork() = default;
 SmoothingWork::SmoothingWork(SmoothingWork &&) noexcept = default;
 SmoothingWork &SmoothingWork::operator=(SmoothingWork &&) noexcept = default;
 
-/* ---------------------------------------------------------------------- */
+namespace {
 
-int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
-                 VoronoiCell &cell, SmoothingWork &work, const double *G)
-{
-  cell.faces.clear();
-  cell.volume = cell.rmax = 0.0;
-  for (int k = 0; k < 3; ++k) cell.x0[k] = xi[k];
-  if ((dim != 2 && dim != 3) || !(bound > 0.0) || !std::isfinite(bound)) return VORO_BAD_INPUT;
-  if (!work.voro) work.voro.reset(new SmoothingWork::VoroScratch);
-  SmoothingWork::VoroScratch &vs = *work.voro;
-
-  // Work in units of `bound` about xi: voro++ uses an absolute tolerance (1e-11), which is
-  // then relative to the cell size, independent of the user's length unit.
-  const double ib = 1.0 / bound;
-  // A plane at distance d/2 can only cut the box if d/2 < half-diagonal (xy only in 2D).
-  const double rmax2_box = dim;
-
-  // scaled offset of candidate j (the same arithmetic wherever it is needed)
-  auto offset = [&](int j, double d[3]) {
-    d[0] = (xj[j][0] - xi[0]) * ib;
-    d[1] = (xj[j][1] - xi[1]) * ib;
-    d[2] = dim == 3 ? (xj[j][2] - xi[2]) * ib : 0.0;
-  };
-  vs.cuts.clear();
-  bool self_seen = false;
-  double d2min = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < n; ++j) {
-    double d[3];
-    offset(j, d);
-    Cut c;
-    c.d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    c.j = j;
-    if (c.d2 == 0.0) {
-      if (self_seen) return VORO_COINCIDENT;
-      self_seen = true;
-      continue;
-    }
-    if (c.d2 < COINCIDENT_TOL * COINCIDENT_TOL) return VORO_COINCIDENT;
-    if (c.d2 >= 4.0 * rmax2_box) continue;
-    d2min = std::min(d2min, c.d2);
-    vs.cuts.push_back(c);
+  // squared cell radius in the scaled frame from voro++'s 4 |v|^2 (it stores doubled vertex
+  // coordinates); in 2D every vertex has z = +-1
+  inline double cell_radius2(int dim, voro::voronoicell_neighbor &vc)
+  {
+    return 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0);
   }
 
-  // Start from the box (voro++ wall ids -1..-6) and cut by the bisectors. A bisector that
-  // coincides with a box face (lattice with bound = dx/2) takes the face over, so such faces
-  // are labelled with the neighbour, not the box.
-  voro::voronoicell_neighbor &vc = vs.vc;
-  vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
-  // optional parallelepiped {x : |G (x - xi)|_inf <= 1}: the deformed initial cell, a bound
-  // that follows the material at free surfaces (walls ids -7..-12)
-  if (G) {
+  // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
+  // bisectors with the candidates, nearest first, until no plane can reach the cell.
+  // rmax2 = squared radius of the initial cell (scaled).
+  int cut_bisectors(int dim, const double xi[3], int n, const double (*xj)[3], double ib,
+                    double rmax2, SmoothingWork::VoroScratch &vs)
+  {
+    // scaled offset of candidate j (the same arithmetic wherever it is needed)
+    auto offset = [&](int j, double d[3]) {
+      d[0] = (xj[j][0] - xi[0]) * ib;
+      d[1] = (xj[j][1] - xi[1]) * ib;
+      d[2] = dim == 3 ? (xj[j][2] - xi[2]) * ib : 0.0;
+    };
+    // Squared distances first (a plain loop), then the checks: at most one candidate at zero
+    // distance (i itself), none (nearly) coinciding with it.
+    if ((int) vs.d2.size() < n) {
+      vs.d2.resize(n);
+      vs.near.resize(n);
+      vs.far.resize(n);
+    }
+    double *d2 = vs.d2.data();
+    for (int j = 0; j < n; ++j) {
+      double d[3];
+      offset(j, d);
+      d2[j] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    }
+    int nzero = 0;
+    double d2min = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; ++j) {
+      nzero += static_cast<int>(d2[j] == 0.0);
+      d2min = std::min(d2min, d2[j] == 0.0 ? std::numeric_limits<double>::infinity() : d2[j]);
+    }
+    if (nzero > 1 || d2min < COINCIDENT_TOL * COINCIDENT_TOL) return VORO_COINCIDENT;
+
+    // Nearest first: the cell shrinks fastest, and the cuts stop at the first plane beyond the
+    // current cell (d >= 2 rmax). Only the nearest few of the candidates are reached, so they
+    // are sorted in two stages instead of all at once: first the planes within a radius that
+    // holds a compact cell's cutters (about 2.1 x the nearest distance; a lattice cell needs
+    // sqrt(3)), then, if the cell still reaches further, the remaining ones that can cut it.
+    // Both lists are filled without branches (which candidates fall in is random).
+    int jbits = 1;
+    while ((1 << jbits) < n) ++jbits;
+    // a plane at distance d/2 can only cut the initial cell if d/2 < its radius
+    const double d2cut = 4.0 * rmax2;
+    const double T = std::min(d2cut, 4.5 * d2min);
+    CutKey *nearp = vs.near.data(), *farp = vs.far.data();
+    int nn = 0, nf = 0;
+    for (int j = 0; j < n; ++j) {
+      const CutKey k = cut_key(d2[j], j, jbits);
+      const bool pos = d2[j] > 0.0, in = d2[j] < T;
+      nearp[nn] = k;
+      farp[nf] = k;
+      nn += static_cast<int>(pos & in);
+      nf += static_cast<int>(!in & (d2[j] < d2cut));
+    }
+
+    voro::voronoicell_neighbor &vc = vs.vc;
+    // applies the sorted keys until one is beyond the cell; false if that happened
+    auto apply = [&](CutKey *k0, int nk, int &st) {
+      std::sort(k0, k0 + nk);
+      for (int t = 0; t < nk; ++t) {
+        if (key_d2(k0[t], jbits) >= 4.0 * rmax2) return false;
+        const int j = static_cast<int>(k0[t] & ((std::uint64_t(1) << jbits) - 1));
+        double d[3];
+        offset(j, d);
+        if (!vc.nplane(d[0], d[1], d[2], d2[j], j)) {
+          st = VORO_DEGENERATE;
+          return false;
+        }
+        rmax2 = std::min(rmax2, cell_radius2(dim, vc));
+      }
+      return true;
+    };
+    int st = VORO_OK;
+    if (!apply(nearp, nn, st) || nf == 0) return st;
+    // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
+    const double T2 = 4.0 * rmax2;
+    if (T >= T2) return VORO_OK;
+    int m = 0;
+    for (int t = 0; t < nf; ++t) {
+      nearp[m] = farp[t];
+      m += static_cast<int>(key_d2(farp[t], jbits) < T2);
+    }
+    apply(nearp, m, st);
+    return st;
+  }
+
+  // Cuts by the parallelepiped {x : |G x|_inf <= 1} (G row-major, scaled frame), wall ids
+  // -7..-12.
+  int cut_parallelepiped(int dim, const double *G, double bound, voro::voronoicell_neighbor &vc)
+  {
     for (int k = 0; k < dim; ++k) {
       const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound,
                            dim == 3 ? G[3 * k + 2] * bound : 0.0};
       if (!vc.nplane(g[0], g[1], g[2], 2.0, -7 - 2 * k)) return VORO_DEGENERATE;
       if (!vc.nplane(-g[0], -g[1], -g[2], 2.0, -8 - 2 * k)) return VORO_DEGENERATE;
     }
+    return VORO_OK;
   }
-  double rmax2 = G ? std::min(rmax2_box, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0))
-                   : rmax2_box;
-  // Nearest first: the cell shrinks fastest, and the cuts stop at the first plane beyond the
-  // current cell (d >= 2 rmax). Only the nearest few of the candidates are reached, so they
-  // are sorted in stages instead of all at once: first the planes within a radius that holds
-  // a compact cell's cutters (about 2.1 x the nearest distance; a lattice cell needs sqrt(3)),
-  // then, if the cell still reaches further, the remaining ones that can cut it. The order
-  // (d2, j) is total, so the planes are applied in exactly the sequence of a full sort.
-  auto first = vs.cuts.begin();
-  const auto last = vs.cuts.end();
-  double T = std::min(4.0 * rmax2, 4.5 * d2min);
-  for (bool more = true; more;) {
-    const auto mid = std::partition(first, last, [T](const Cut &c) {
-      return c.d2 < T;
-    });
-    std::sort(first, mid);
-    for (; first != mid; ++first) {
-      if (first->d2 >= 4.0 * rmax2) {
-        more = false;
-        break;
+
+  // whether a face of the cell still belongs to its initial bound (a wall, id < 0; in 2D the
+  // z walls of the prism do not count): ne[i][j] is the face clockwise from edge j of vertex i,
+  // so every face shows up there
+  bool has_wall_face(int dim, const voro::voronoicell_neighbor &vc)
+  {
+    for (int i = 0; i < vc.p; ++i)
+      for (int j = 0; j < vc.nu[i]; ++j) {
+        const int id = vc.ne[i][j];
+        if (id < 0 && (dim == 3 || (id != WALL_ZMIN && id != WALL_ZMAX))) return true;
       }
-      double d[3];
-      offset(first->j, d);
-      if (!vc.nplane(d[0], d[1], d[2], first->d2, first->j)) return VORO_DEGENERATE;
-      // max_radius_squared() returns 4 |v|^2 (voro++ stores doubled vertex coordinates);
-      // in 2D every vertex has z = +-1
-      rmax2 = std::min(rmax2, 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0));
+    return false;
+  }
+
+  // Face centroids, area vectors, volume and radius of the cut cell in vs.vc, read from voro++'s
+  // edge tables directly (the same face walk and order as face_vertices()/neighbors(), without
+  // copying vertices, face lists and ids into vectors first). pts holds doubled coordinates;
+  // the factors 1/2 and 1/4 are exact, so this is the arithmetic of halved coordinates.
+  int cell_geometry(int dim, const double xi[3], double bound, SmoothingWork::VoroScratch &vs,
+                    VoronoiCell &cell)
+  {
+    voro::voronoicell_neighbor &vc = vs.vc;
+    const double *v = vc.pts;
+    double r2max = 0.0;
+    for (int i = 0; i < vc.p; ++i) {
+      const double *w = v + 3 * i;
+      const double r2 = w[0] * w[0] + w[1] * w[1] + (dim == 3 ? w[2] * w[2] : 0.0);
+      r2max = std::max(r2max, r2);
     }
-    // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
-    if (more && (first == last || T >= 4.0 * rmax2)) more = false;
-    T = 4.0 * rmax2;
-  }
+    cell.rmax = std::sqrt(0.25 * r2max) * bound;
 
-  vc.vertices(vs.verts);    // relative to the generator, scaled
-  vc.face_vertices(vs.fverts);
-  vc.neighbors(vs.nbrs);
-  const double *v = vs.verts.data();
-
-  double r2max = 0.0;
-  const int nv = (int) vs.verts.size() / 3;
-  for (int i = 0; i < nv; ++i) {
-    const double *w = v + 3 * i;
-    const double r2 = w[0] * w[0] + w[1] * w[1] + (dim == 3 ? w[2] * w[2] : 0.0);
-    r2max = std::max(r2max, r2);
-  }
-  cell.rmax = std::sqrt(r2max) * bound;
-
-  // 2D: a side face of the prism of height 2 (scaled) becomes an edge of unit thickness
-  const double na_scale = dim == 3 ? bound * bound : 0.5 * bound;
-  double vol = 0.0;
-  const int nf = (int) vs.nbrs.size();
-  cell.faces.reserve(nf);
-  for (int f = 0, pos = 0; f < nf; ++f) {
-    const int cnt = vs.fverts[pos];
-    const int *idx = &vs.fverts[pos + 1];
-    pos += cnt + 1;
-    const int id = vs.nbrs[f];
-    if (dim == 2 && (id == WALL_ZMIN || id == WALL_ZMAX)) continue;
-    if (cnt < 3) continue;
-
-    // Exact area vector and centroid of the planar polygon by a fan about its first vertex:
-    // pass 1 sums the triangle area vectors, pass 2 weights the triangle centroids by their
-    // signed areas along A (orientation independent, correct for non-convex fans too).
-    const double *v0 = v + 3 * idx[0];
-    double A[3] = {0.0, 0.0, 0.0};
-    const int ntri = cnt - 2;
-    auto tri_area = [&](int t, double e1[3], double e2[3], double a[3]) {
-      const double *va = v + 3 * idx[t + 1], *vb = v + 3 * idx[t + 2];
-      for (int k = 0; k < 3; ++k) {
-        e1[k] = va[k] - v0[k];
-        e2[k] = vb[k] - v0[k];
-      }
-      a[0] = 0.5 * (e1[1] * e2[2] - e1[2] * e2[1]);
-      a[1] = 0.5 * (e1[2] * e2[0] - e1[0] * e2[2]);
-      a[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
+    // 2D: a side face of the prism of height 2 (scaled) becomes an edge of unit thickness
+    const double na_scale = dim == 3 ? bound * bound : 0.5 * bound;
+    double vol = 0.0;
+    std::vector<int> &idx = vs.fidx;
+    int **ed = vc.ed;
+    const int *nu = vc.nu;
+    auto cycle_up = [nu](int a, int q) {
+      return a == nu[q] - 1 ? 0 : a + 1;
     };
-    double e1[3], e2[3], a[3];
-    for (int t = 0; t < ntri; ++t) {
-      tri_area(t, e1, e2, a);
-      for (int k = 0; k < 3; ++k) A[k] += a[k];
-    }
-    if (!(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] > 0.0)) continue;
-    double S[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
-    for (int t = 0; t < ntri; ++t) {
-      tri_area(t, e1, e2, a);
-      const double wt = a[0] * A[0] + a[1] * A[1] + a[2] * A[2];
-      wsum += wt;
-      for (int k = 0; k < 3; ++k) S[k] += wt * (e1[k] + e2[k]);
-    }
-    double C[3];
-    for (int k = 0; k < 3; ++k) C[k] = v0[k] + S[k] / (3.0 * wsum);
-    if (dim == 2) C[2] = A[2] = 0.0;    // side faces: centroid at mid-height, normal in-plane
-    // the generator (origin) is strictly inside, so the outward normal has c.na > 0
-    const double sgn = (C[0] * A[0] + C[1] * A[1] + C[2] * A[2]) < 0.0 ? -1.0 : 1.0;
+    for (int i = 1; i < vc.p; ++i)
+      for (int j = 0; j < nu[i]; ++j) {
+        int k = ed[i][j];
+        if (k < 0) continue;
+        // walk the face: edges are marked visited by -1-k and restored below
+        const int id = vc.ne[i][j];
+        idx.clear();
+        idx.push_back(i);
+        ed[i][j] = -1 - k;
+        int l = cycle_up(ed[i][nu[i] + j], k);
+        do {
+          idx.push_back(k);
+          const int m = ed[k][l];
+          ed[k][l] = -1 - m;
+          l = cycle_up(ed[k][nu[k] + l], m);
+          k = m;
+        } while (k != i);
+        const int cnt = (int) idx.size();
+        if (dim == 2 && (id == WALL_ZMIN || id == WALL_ZMAX)) continue;
+        if (cnt < 3) continue;
 
-    CellFace face;
-    for (int k = 0; k < 3; ++k) {
-      face.c[k] = xi[k] + C[k] * bound;
-      face.na[k] = sgn * A[k] * na_scale;
-    }
-    if (dim == 2) face.c[2] = xi[2];
-    face.nb = id >= 0 ? id : -1;
-    vol += (C[0] * face.na[0] + C[1] * face.na[1] + C[2] * face.na[2]) * bound;
-    cell.faces.push_back(face);
+        // Exact area vector and centroid of the planar polygon by a fan about its first
+        // vertex: pass 1 sums the triangle area vectors, pass 2 weights the triangle centroids
+        // by their signed areas along A (orientation independent, correct for non-convex fans).
+        const double *v0 = v + 3 * idx[0];
+        double A[3] = {0.0, 0.0, 0.0};
+        const int ntri = cnt - 2;
+        auto tri_area = [&](int t, double e1[3], double e2[3], double a[3]) {
+          const double *va = v + 3 * idx[t + 1], *vb = v + 3 * idx[t + 2];
+          for (int c = 0; c < 3; ++c) {
+            e1[c] = 0.5 * (va[c] - v0[c]);
+            e2[c] = 0.5 * (vb[c] - v0[c]);
+          }
+          a[0] = 0.5 * (e1[1] * e2[2] - e1[2] * e2[1]);
+          a[1] = 0.5 * (e1[2] * e2[0] - e1[0] * e2[2]);
+          a[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
+        };
+        double e1[3], e2[3], a[3];
+        for (int t = 0; t < ntri; ++t) {
+          tri_area(t, e1, e2, a);
+          for (int c = 0; c < 3; ++c) A[c] += a[c];
+        }
+        if (!(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] > 0.0)) continue;
+        double S[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
+        for (int t = 0; t < ntri; ++t) {
+          tri_area(t, e1, e2, a);
+          const double wt = a[0] * A[0] + a[1] * A[1] + a[2] * A[2];
+          wsum += wt;
+          for (int c = 0; c < 3; ++c) S[c] += wt * (e1[c] + e2[c]);
+        }
+        double C[3];
+        for (int c = 0; c < 3; ++c) C[c] = 0.5 * v0[c] + S[c] / (3.0 * wsum);
+        if (dim == 2) C[2] = A[2] = 0.0;    // side faces: centroid at mid-height, normal in-plane
+        // the generator (origin) is strictly inside, so the outward normal has c.na > 0
+        const double sgn = (C[0] * A[0] + C[1] * A[1] + C[2] * A[2]) < 0.0 ? -1.0 : 1.0;
+
+        CellFace face;
+        for (int c = 0; c < 3; ++c) {
+          face.c[c] = xi[c] + C[c] * bound;
+          face.na[c] = sgn * A[c] * na_scale;
+        }
+        if (dim == 2) face.c[2] = xi[2];
+        face.nb = id >= 0 ? id : -1;
+        vol += (C[0] * face.na[0] + C[1] * face.na[1] + C[2] * face.na[2]) * bound;
+        cell.faces.push_back(face);
+      }
+    for (int i = 0; i < vc.p; ++i)
+      for (int j = 0; j < nu[i]; ++j) ed[i][j] = -1 - ed[i][j];
+    // divergence theorem, consistent with the face data: V = (1/dim) sum_f (c_f - xi) . na_f
+    cell.volume = vol / dim;
+    if (!(cell.volume > 0.0)) return VORO_DEGENERATE;
+    return VORO_OK;
   }
-  // divergence theorem, consistent with the face data: V = (1/dim) sum_f (c_f - xi) . na_f
-  cell.volume = vol / dim;
-  if (!(cell.volume > 0.0)) return VORO_DEGENERATE;
-  return VORO_OK;
+
+  // resets cell and checks the common arguments
+  int start_cell(int dim, const double xi[3], double bound, VoronoiCell &cell, SmoothingWork &work)
+  {
+    cell.faces.clear();
+    cell.volume = cell.rmax = 0.0;
+    for (int k = 0; k < 3; ++k) cell.x0[k] = xi[k];
+    if ((dim != 2 && dim != 3) || !(bound > 0.0) || !std::isfinite(bound)) return VORO_BAD_INPUT;
+    if (!work.voro) work.voro.reset(new SmoothingWork::VoroScratch);
+    return VORO_OK;
+  }
+
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
+                 VoronoiCell &cell, SmoothingWork &work, const double *G)
+{
+  int st = start_cell(dim, xi, bound, cell, work);
+  if (st != VORO_OK) return st;
+  SmoothingWork::VoroScratch &vs = *work.voro;
+
+  // Work in units of `bound` about xi: voro++ uses an absolute tolerance (1e-11), which is
+  // then relative to the cell size, independent of the user's length unit.
+  // Start from the box (voro++ wall ids -1..-6) and cut by the bisectors. A bisector that
+  // coincides with a box face (lattice with bound = dx/2) takes the face over, so such faces
+  // are labelled with the neighbour, not the box.
+  voro::voronoicell_neighbor &vc = vs.vc;
+  vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+  // optional parallelepiped {x : |G (x - xi)|_inf <= 1}: the deformed initial cell, a bound
+  // that follows the material at free surfaces
+  double rmax2 = dim;    // half-diagonal of the box (xy only in 2D)
+  if (G) {
+    if (cut_parallelepiped(dim, G, bound, vc) != VORO_OK) return VORO_DEGENERATE;
+    rmax2 = std::min(rmax2, cell_radius2(dim, vc));
+  }
+  st = cut_bisectors(dim, xi, n, xj, 1.0 / bound, rmax2, vs);
+  if (st != VORO_OK) return st;
+  return cell_geometry(dim, xi, bound, vs, cell);
 }
 
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
@@ -227,37 +333,111 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   return voronoi_cell(dim, xi, n, xj, bound, cell, work, nullptr);
 }
 
+namespace {
+  // The plain two-pass construction: the box cut by the loose parallelepiped, then (free
+  // surface) the whole cell again with the tight one. Robust; the fast path below falls back
+  // to it.
+  int deformed_two_pass(int dim, const double xi[3], int n, const double (*xj)[3],
+                        const double Finv[9], double half, double box, VoronoiCell &cell,
+                        SmoothingWork &work, bool *surface)
+  {
+    double Gl[9], Gt[9];
+    for (int k = 0; k < 9; ++k) {
+      Gt[k] = Finv[k] / half;
+      Gl[k] = 0.5 * Gt[k];
+    }
+    if (surface) *surface = false;
+    int st = voronoi_cell(dim, xi, n, xj, box, cell, work, Gl);
+    if (st != VORO_OK) return st;
+    bool open = false;
+    for (const CellFace &f : cell.faces) open |= f.nb < 0;
+    if (!open) return VORO_OK;
+    if (surface) *surface = true;
+    return voronoi_cell(dim, xi, n, xj, box, cell, work, Gt);
+  }
+
+  int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
+                    double half, VoronoiCell &cell, SmoothingWork &work, bool *surface,
+                    double *box_out);
+}    // namespace
+
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
                           bool *surface)
 {
-  // parallelepiped x = F y, |y|_inf <= h  <=>  |(1/h) F^-1 x|_inf <= 1; the box only has to
-  // contain the loose parallelepiped (twice as large)
-  double Gl[9], Gt[9];
-  for (int k = 0; k < 9; ++k) {
-    Gt[k] = Finv[k] / half;
-    Gl[k] = 0.5 * Gt[k];
-  }
-  // |x_a| <= 2h * sum_b |F_ab|: compute F from F^-1 is not needed, bound by the vertices
-  if (!(std::fabs(det3(Finv)) > 0.0)) return VORO_BAD_INPUT;
-  double F[9];
-  inv3(Finv, F);
   double box = 0.0;
-  for (int a = 0; a < dim; ++a) {
-    double r = 0.0;
-    for (int b = 0; b < dim; ++b) r += std::fabs(F[3 * a + b]);
-    box = std::max(box, r);
-  }
-  box *= 2.0 * half * 1.01;
-  if (surface) *surface = false;
-  int st = voronoi_cell(dim, xi, n, xj, box, cell, work, Gl);
-  if (st != VORO_OK) return st;
-  bool open = false;
-  for (const CellFace &f : cell.faces) open |= f.nb < 0;
-  if (!open) return VORO_OK;
-  if (surface) *surface = true;
-  return voronoi_cell(dim, xi, n, xj, box, cell, work, Gt);
+  const int st = deformed_fast(dim, xi, n, xj, Finv, half, cell, work, surface, &box);
+  // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
+  // medium Taylor bar at its first reset): redo such a cell the plain way
+  if (st == VORO_DEGENERATE && box > 0.0)
+    return deformed_two_pass(dim, xi, n, xj, Finv, half, box, cell, work, surface);
+  return st;
 }
+
+namespace {
+  int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
+                    double half, VoronoiCell &cell, SmoothingWork &work, bool *surface,
+                    double *box_out)
+  {
+    if (surface) *surface = false;
+    // parallelepiped x = F y, |y|_inf <= h  <=>  |(1/h) F^-1 x|_inf <= 1
+    if (!(std::fabs(det3(Finv)) > 0.0)) return VORO_BAD_INPUT;
+    double F[9];
+    inv3(Finv, F);
+    // |x_a| <= 2h sum_b |F_ab| on the loose parallelepiped: the scale of the frame
+    double box = 0.0;
+    for (int a = 0; a < dim; ++a) {
+      double r = 0.0;
+      for (int b = 0; b < dim; ++b) r += std::fabs(F[3 * a + b]);
+      box = std::max(box, r);
+    }
+    box *= 2.0 * half * 1.01;
+    *box_out = box;
+    int st = start_cell(dim, xi, box, cell, work);
+    if (st != VORO_OK) return st;
+    SmoothingWork::VoroScratch &vs = *work.voro;
+    voro::voronoicell_neighbor &vc = vs.vc;
+
+    // The loose parallelepiped (2h) is the unit cube mapped by A = (2h / box) F (2D: the xy
+    // block of F^-1 inverted, z kept): set up as voro++'s cube with its 8 vertices moved, which
+    // keeps the cube's edge tables and wall ids -1..-6 and spares the box + 6 plane cuts. A
+    // column sign flip maps the cube onto the same set, so det A > 0 keeps voro++'s orientation.
+    double Am[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double sc = 2.0 * half / box;
+    if (dim == 3) {
+      for (int k = 0; k < 9; ++k) Am[k] = sc * F[k];
+    } else {
+      const double d2 = Finv[0] * Finv[4] - Finv[1] * Finv[3];
+      if (!(std::fabs(d2) > 0.0)) return VORO_BAD_INPUT;
+      Am[0] = sc * Finv[4] / d2;
+      Am[1] = -sc * Finv[1] / d2;
+      Am[3] = -sc * Finv[3] / d2;
+      Am[4] = sc * Finv[0] / d2;
+    }
+    if (det3(Am) < 0.0)
+      for (int a = 0; a < 3; ++a) Am[3 * a] = -Am[3 * a];
+    vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+    for (int i = 0; i < vc.p; ++i) {
+      double *w = vc.pts + 3 * i;
+      const double u[3] = {w[0], w[1], w[2]};
+      for (int a = 0; a < 3; ++a)
+        w[a] = Am[3 * a] * u[0] + Am[3 * a + 1] * u[1] + Am[3 * a + 2] * u[2];
+    }
+    st = cut_bisectors(dim, xi, n, xj, 1.0 / box, cell_radius2(dim, vc), vs);
+    if (st != VORO_OK) return st;
+    // Interior cells lie inside the loose parallelepiped; a cell that still touches it is on a
+    // free surface and gets the tight one (h): the Voronoi cell within it is the loose cell cut
+    // by its 6 planes (the tight parallelepiped lies inside the loose one), so the bisectors
+    // need not be cut again.
+    if (has_wall_face(dim, vc)) {
+      if (surface) *surface = true;
+      double Gt[9];
+      for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
+      if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK) return VORO_DEGENERATE;
+    }
+    return cell_geometry(dim, xi, box, vs, cell);
+  }
+}    // namespace
 
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
                           double bound_interior, double bound_surface, VoronoiCell &cell,
@@ -291,7 +471,7 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
   // one screening copy of the cloud serves all faces
   MLSNodes cloud = nodes;
   if (!nodes.G && !nodes.xs) {
-    if ((int) work.screen.size() < 4 * n) work.screen.resize(4 * n);
+    if ((int) work.screen.size() < 5 * n) work.screen.resize(5 * n);
     mls_screen_copy(cloud, work.screen.data(), work.screen.data() + 3 * n);
   }
 

@@ -81,9 +81,11 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // cell is rebuilt with bound_surface (e.g. 0.5 V^(1/dim)) so it does not bulge outwards.
 // Returns as voronoi_cell; *surface (if non-null) = whether the second box was used.
 // Cell bounded by the deformed initial cell: the parallelepiped x = F y, |y|_inf <= half
-// (Finv = F^-1, row-major). Interior cells are first built with a parallelepiped twice as
-// large; if that still clips them (free surface) they are rebuilt with the tight one, so
-// surface cells follow the material's deformation instead of an axis-aligned box.
+// (Finv = F^-1, row-major). Cells are first built in a parallelepiped twice as large (the
+// starting polyhedron itself, no box); if that still clips them (free surface) they are cut
+// down to the tight one, so surface cells follow the material's deformation instead of an
+// axis-aligned box. Same cells as voronoi_cell with G = the loose and then the tight
+// parallelepiped, to round-off.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
                           bool *surface = nullptr);

@@ -190,7 +190,7 @@ TEST(MLS, ScreenCopyIsBitwiseIdentical)
     c.vol[7] = 0.0;
     const int n = (int) c.x.size();
     MLSNodes plain = c.nodes(), fast = c.nodes();
-    std::vector<double> xs(3 * n), rr(n);
+    std::vector<double> xs(3 * n), rr(2 * n);
     mls_screen_copy(fast, xs.data(), rr.data());
     std::vector<double> N1(n), N2(n);
     std::vector<std::array<double, 3>> dN1(n), dN2(n);

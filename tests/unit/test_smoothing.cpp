@@ -335,6 +335,93 @@ TEST(Voronoi, AdaptiveBoundsFindTheSurface)
   }
 }
 
+// voronoi_cell_deformed starts from the loose parallelepiped itself and cuts surface cells by
+// the tight one afterwards; the reference is the plain construction with the box and both
+// parallelepipeds as plane cuts (voronoi_cell with G, loose then tight). Sheared and stretched
+// perturbed blocks, one map with det F < 0 (the parallelepiped is then set up mirrored).
+TEST(Voronoi, DeformedCellMatchesPlaneCuts)
+{
+  const double Fs[2][9] = {{1.1, 0.25, -0.1, 0.05, 0.9, 0.2, 0.0, -0.15, 1.05},
+                           {0.95, 0.3, 0.0, 0.2, -1.1, 0.0, 0.0, 0.0, 1.0}};
+  for (int dim : {2, 3})
+    for (const double *F0 : Fs) {
+      double F[9];
+      for (int k = 0; k < 9; ++k) F[k] = F0[k];
+      if (dim == 2) F[2] = F[5] = F[6] = F[7] = 0.0, F[8] = 1.0;
+      Cloud c = make_block(dim, dim == 3 ? 5 : 8, 2.2 * DX, 0.1, 77 + dim);
+      for (auto &x : c.x) {
+        const Vec3 y = x;
+        for (int a = 0; a < dim; ++a) {
+          x[a] = 0.0;
+          for (int b = 0; b < dim; ++b) x[a] += F[3 * a + b] * y[b];
+        }
+      }
+      double Finv[9];
+      const double det = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+          F[2] * (F[3] * F[7] - F[4] * F[6]);
+      Finv[0] = (F[4] * F[8] - F[5] * F[7]) / det, Finv[1] = (F[2] * F[7] - F[1] * F[8]) / det;
+      Finv[2] = (F[1] * F[5] - F[2] * F[4]) / det, Finv[3] = (F[5] * F[6] - F[3] * F[8]) / det;
+      Finv[4] = (F[0] * F[8] - F[2] * F[6]) / det, Finv[5] = (F[2] * F[3] - F[0] * F[5]) / det;
+      Finv[6] = (F[3] * F[7] - F[4] * F[6]) / det, Finv[7] = (F[1] * F[6] - F[0] * F[7]) / det;
+      Finv[8] = (F[0] * F[4] - F[1] * F[3]) / det;
+      const double half = 0.5 * DX;
+      double box = 0.0;
+      for (int a = 0; a < dim; ++a)
+        box = std::max(box,
+                       std::fabs(F[3 * a]) + std::fabs(F[3 * a + 1]) +
+                           (dim == 3 ? std::fabs(F[3 * a + 2]) : 0.0));
+      box *= 2.0 * half * 1.01;
+      double Gl[9], Gt[9];
+      for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half, Gl[k] = 0.5 * Gt[k];
+      SmoothingWork work;
+      int nsurface = 0;
+      for (int i = 0; i < c.size(); ++i) {
+        VoronoiCell cell, ref;
+        bool surface = false;
+        ASSERT_EQ(voronoi_cell_deformed(dim, c.x[i].data(), c.size(), c.xp(), Finv, half, cell,
+                                        work, &surface),
+                  VORO_OK);
+        ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), box, ref, work, Gl), VORO_OK);
+        bool open = false;
+        for (const CellFace &f : ref.faces) open |= f.nb < 0;
+        if (open)
+          ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), box, ref, work, Gt),
+                    VORO_OK);
+        EXPECT_EQ(surface, open) << "particle " << i;
+        nsurface += surface;
+        const double vol = std::pow(DX, dim);
+        EXPECT_NEAR(cell.volume, ref.volume, 1e-12 * vol) << "particle " << i;
+        EXPECT_NEAR(cell.rmax, ref.rmax, 1e-12 * DX);
+        // the faces of both, matched by neighbour (or by normal on the bound), where not tiny
+        double amax = 0.0;
+        for (const CellFace &f : ref.faces)
+          amax =
+              std::max(amax, std::sqrt(f.na[0] * f.na[0] + f.na[1] * f.na[1] + f.na[2] * f.na[2]));
+        double sum[3] = {0, 0, 0};
+        for (const CellFace &f : cell.faces)
+          for (int a = 0; a < 3; ++a) sum[a] += f.na[a];
+        for (int a = 0; a < 3; ++a) EXPECT_NEAR(sum[a], 0.0, 1e-12 * amax);
+        for (const CellFace &f : ref.faces) {
+          const double af = std::sqrt(f.na[0] * f.na[0] + f.na[1] * f.na[1] + f.na[2] * f.na[2]);
+          if (af < 1e-6 * amax) continue;
+          const CellFace *g = nullptr;
+          for (const CellFace &h : cell.faces) {
+            const double dot = h.na[0] * f.na[0] + h.na[1] * f.na[1] + h.na[2] * f.na[2];
+            const double ah = std::sqrt(h.na[0] * h.na[0] + h.na[1] * h.na[1] + h.na[2] * h.na[2]);
+            if (h.nb == f.nb && dot > 0.999 * af * ah) g = &h;
+          }
+          ASSERT_NE(g, nullptr) << "particle " << i << " face nb " << f.nb;
+          for (int a = 0; a < 3; ++a) {
+            EXPECT_NEAR(g->c[a], f.c[a], 1e-11 * DX);
+            EXPECT_NEAR(g->na[a], f.na[a], 1e-11 * amax);
+          }
+        }
+      }
+      EXPECT_GT(nsurface, 0);
+      EXPECT_LT(nsurface, c.size());
+    }
+}
+
 TEST(Voronoi, UnitIndependent)
 {
   // the same cloud in a unit 1e-4 smaller gives the same cells, scaled (voro++'s absolute
@@ -498,7 +585,7 @@ TEST(SCNI, UniformStressEquilibrium)
   const double sig[3][3] = {{2.0, 0.7, -0.4}, {0.7, -1.3, 0.9}, {-0.4, 0.9, 0.6}};
   for (int dim : {2, 3}) {
     const int n = dim == 3 ? 6 : 10;
-    for (double perturb : {0.0, 0.25}) {
+    for (double perturb : {0.0, 0.05, 0.25}) {
       const Cloud c = make_block(dim, n, 2.2 * DX, perturb, 81 + dim);
       const auto cells = all_cells(c, perturb > 0 ? DX : 0.5 * DX, 0.5 * DX);
       const BMatrix B = all_scni(c, cells);
@@ -580,11 +667,12 @@ TEST(Nodal, DiffersFromSCNIOnIrregularCloud)
 
 // Not an acceptance test: measures voronoi_cell + scni_gradients per particle as the LAMMPS
 // glue calls them (candidates = neighbours within 3 DX in coordinates relative to the
-// particle, R = hs = 2 DX; bound = DX/2 on the lattice, DX on the perturbed cloud). Reports
+// particle, R = hs = 2 DX; bound = DX/2 on the lattice, DX on the perturbed cloud; SCNI on the
+// candidates that reach a face centroid). Reports
 // the best of several repetitions (the machine may be shared).
 TEST(Cost, VoronoiPlusScniPerParticle3D)
 {
-  for (double perturb : {0.0, 0.25}) {
+  for (double perturb : {0.0, 0.05, 0.25}) {
     const Cloud c = make_block(3, 11, 2.0 * DX, perturb, 111);
     const double bound = perturb > 0 ? DX : 0.5 * DX;
     // candidate lists of the interior particles, built once
@@ -599,7 +687,7 @@ TEST(Cost, VoronoiPlusScniPerParticle3D)
     }
     const int nmax = 200;
     const std::vector<double> vol(nmax, DX * DX * DX), R(nmax, 2.0 * DX);
-    std::vector<Vec3> B(nmax);
+    std::vector<Vec3> B(nmax), kept(nmax);
     SmoothingWork work;
     VoronoiCell cell;
     const double zero[3] = {0, 0, 0};
@@ -614,14 +702,26 @@ TEST(Cost, VoronoiPlusScniPerParticle3D)
                              vol.data(), R.data()};
         const auto t0 = std::chrono::steady_clock::now();
         ASSERT_EQ(voronoi_cell(3, zero, nodes.n, nodes.x, bound, cell, work), VORO_OK);
+        // the glue keeps only the candidates whose kernel reaches a face centroid
+        double cmax = 0.0;
+        for (const auto &f : cell.faces)
+          cmax = std::max(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
+        int m = 0;
+        for (int j = 0; j < nodes.n; ++j) {
+          const Vec3 &d = r[j];
+          const double lim = cmax + 2.0 * DX;
+          if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < lim * lim) kept[m++] = d;
+        }
+        const MLSNodes near{m, reinterpret_cast<const double(*)[3]>(kept.data()), vol.data(),
+                            R.data()};
         const auto t1 = std::chrono::steady_clock::now();
-        ASSERT_EQ(scni_gradients(3, cell, nodes, 2.0 * DX, reinterpret_cast<double(*)[3]>(B.data()),
-                                 work),
-                  MLS_OK);
+        ASSERT_EQ(
+            scni_gradients(3, cell, near, 2.0 * DX, reinterpret_cast<double(*)[3]>(B.data()), work),
+            MLS_OK);
         const auto t2 = std::chrono::steady_clock::now();
         t_voro += std::chrono::duration<double, std::micro>(t1 - t0).count();
         t_scni += std::chrono::duration<double, std::micro>(t2 - t1).count();
-        ncand += nodes.n;
+        ncand += m;
         nfaces += (long) cell.faces.size();
       }
       best_voro = std::min(best_voro, t_voro / rel.size());
