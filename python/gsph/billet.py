@@ -1,7 +1,8 @@
 """Rubber billet compression (paper §5.1): 2D plane strain between rigid sticking platens."""
 import numpy as np
 
-from .geometry import shot_commands, lattice_2d, write_gsph_data, write_smd_data
+from .geometry import (shot_commands, lattice_2d, with_mirror_image, write_gsph_data,
+                       write_smd_data)
 
 L, E, NU, RHO = 2.54, 1.0, 0.49, 1.0
 SPEED = 0.05          # closing speed of the platens together (each moves SPEED/2)
@@ -55,9 +56,7 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
             # periodic in y of height 2 L that shrinks at twice the closing speed; the planes
             # y = 0 and y = +-L(t) are then symmetry planes (no normal motion relative to the
             # platens, no shear traction). Wider box: the billet spreads 10x at strain 0.9.
-            image = pts * np.array([1.0, -1.0, 1.0])
-            allp = np.vstack([pts, image])
-            types = np.repeat([1, 2], pts.shape[0])
+            allp, types = with_mirror_image(pts, 1)
             box = [(-5.0 * L, 6.0 * L), (-L, L), (-0.5, 0.5)]
             write_gsph_data(workdir / "billet.data", allp, vol, RHO * vol, R, box, types=types)
             cut = 10.0    # ghost cutoff / partner search: supports grow with the lateral stretch
@@ -67,7 +66,7 @@ fix def all deform 1 y vel {-2.0 * SPEED:.9g} remap none
 compute pv all pressure NULL virial
 variable force equal c_pv[2]*lx"""
             fcol = "${force}"
-            integ_cmd = f"fix int all gsph/integrate\ntimestep {{dt}}"
+            integ_cmd = f"fix int all gsph/integrate\ntimestep {SYM_DT_FACTOR * dx:.9g}"
         else:
             write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
             cut = 6.0
@@ -95,7 +94,7 @@ pair_style gsph cutfactor {cut}{stab}
 pair_coeff * *
 fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
-{integ_cmd.format(dt=f"{SYM_DT_FACTOR * dx:.9g}")}
+{integ_cmd}
 {walls}
 compute h all gsph/health {s_nn:.9g}
 {common}

@@ -40,6 +40,14 @@ def cylinder(radius, length, n_radius):
     return pts, dx * scale, dz
 
 
+def with_mirror_image(pts, axis):
+    """The particles followed by their mirror image in the plane x[axis] = 0, and the types
+    1 (body) and 2 (image): the symmetric model of a frictionless rigid plane."""
+    flip = np.ones(3)
+    flip[axis] = -1.0
+    return np.vstack([pts, pts * flip]), np.repeat([1, 2], pts.shape[0])
+
+
 def _data_header(f, title, n, types, box, style):
     """LAMMPS data file header up to the Atoms section of the given atom style."""
     f.write(f"{title}\n\n{n} atoms\n{int(types.max())} atom types\n\n")

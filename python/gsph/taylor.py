@@ -7,7 +7,8 @@ fix gsph/wall instead (particle centres held half a cell off the plane).
 """
 import numpy as np
 
-from .geometry import shot_commands, cylinder, write_gsph_data, write_smd_data
+from .geometry import (shot_commands, cylinder, with_mirror_image, write_gsph_data,
+                       write_smd_data)
 
 # problem data (SI)
 L0, R0, V0 = 32.4e-3, 3.2e-3, 227.0
@@ -58,9 +59,7 @@ variable rf equal (c_rfoot+{0.5 * dxy:.9g})*1000
         script = _tlsph_script(workdir, pts, dxy, dz, vol, box, zw, common + ENERGY_ALL)
     else:
         if mirror:
-            image = pts * np.array([1.0, 1.0, -1.0])
-            allp = np.vstack([pts, image])
-            types = np.repeat([1, 2], pts.shape[0])
+            allp, types = with_mirror_image(pts, 2)
             vel = np.zeros_like(allp)
             vel[:, 2] = np.where(types == 1, -V0, V0)
             box[2] = (-1.1 * L0, 1.1 * L0)
