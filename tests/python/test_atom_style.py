@@ -65,6 +65,11 @@ def assert_same(a, b, names, rtol=0.0, atol=0.0):
         np.testing.assert_allclose(a[name], b[name], rtol=rtol, atol=atol, err_msg=name)
 
 
+def read_back(inst, path):
+    """A fresh instance reads a data file written by write_data."""
+    inst.commands_string(f"units si\natom_style gsph\natom_modify map array\nread_data {path}")
+
+
 def test_registered(lmp):
     assert lmp.has_style("atom", "gsph")
     assert lmp.has_style("pair", "gsph")
@@ -82,14 +87,8 @@ def test_data_file_round_trip(lmp, tmp_path):
     lmp.command(f"write_data {tmp_path}/blk.data")
     text = (tmp_path / "blk.data").read_text()
     assert "Atoms # gsph" in text
-    other = new_lmp()
-    try:
-        other.commands_string(f"""
-        units si
-        atom_style gsph
-        atom_modify map array
-        read_data {tmp_path}/blk.data
-        """)
+    with new_lmp() as other:
+        read_back(other, tmp_path / "blk.data")
         after = state(other, ["rmass", "vfrac", "radius", "molecule", "type", "x", "v", "x0",
                               "smd_data_9", "rho"])
         assert_same(before, after, ["rmass", "vfrac", "radius", "molecule", "type", "x", "v"])
@@ -98,8 +97,6 @@ def test_data_file_round_trip(lmp, tmp_path):
         np.testing.assert_array_equal(after["smd_data_9"],
                                       np.tile(np.eye(3).ravel(), (len(after["id"]), 1)))
         np.testing.assert_allclose(after["rho"], 2700.0, rtol=1e-12)
-    finally:
-        other.close()
 
 
 def test_restart_round_trip_after_deformation(lmp, tmp_path):
@@ -111,14 +108,11 @@ def test_restart_round_trip_after_deformation(lmp, tmp_path):
     assert np.abs(before["smd_stress"]).max() > 0.0
     assert np.abs(before["x"] - before["x0"]).max() > 0.0
     lmp.command(f"write_restart {tmp_path}/blk.restart")
-    other = new_lmp()
-    try:
+    with new_lmp() as other:
         other.command(f"read_restart {tmp_path}/blk.restart")
         assert other.extract_global("atom_style") == "gsph"
         after = state(other)
         assert_same(before, after, FIELDS)
-    finally:
-        other.close()
 
 
 def test_dump_custom_names_every_field(lmp, tmp_path):
@@ -194,16 +188,13 @@ def test_error_negative_mass_in_data_file(lmp, tmp_path):
     bad_id = fields[0]
     lines[start] = " ".join(fields)
     (tmp_path / "bad.data").write_text("\n".join(lines) + "\n")
-    other = new_lmp()
-    try:
+    with new_lmp() as other:
         msg = _error_of(other, f"""
         units si
         atom_style gsph
         read_data {tmp_path}/bad.data
         """)
         assert "Invalid mass -2.7" in msg and f"atom {bad_id}" in msg
-    finally:
-        other.close()
 
 
 def test_error_particle_without_material(lmp):
@@ -227,17 +218,9 @@ def test_write_data_after_deformation_reads_back(lmp, tmp_path):
     lmp.command("run 10")
     before = state(lmp, ["x", "vfrac", "rmass"])
     lmp.command(f"write_data {tmp_path}/mid.data")
-    other = new_lmp()
-    try:
-        other.commands_string(f"""
-        units si
-        atom_style gsph
-        atom_modify map array
-        read_data {tmp_path}/mid.data
-        """)
+    with new_lmp() as other:
+        read_back(other, tmp_path / "mid.data")
         after = state(other, ["x", "x0", "vfrac", "rmass"])
         np.testing.assert_allclose(after["x"], before["x"], rtol=1e-12)
         np.testing.assert_array_equal(after["x0"], after["x"])
         assert_same(before, after, ["vfrac", "rmass"], rtol=1e-15)    # 17-digit text
-    finally:
-        other.close()

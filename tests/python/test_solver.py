@@ -166,12 +166,9 @@ def test_stabilization_removes_soft_modes_not_physical_ones(lmp):
     bare = lowest_modes(lmp)
     res = {}
     for alpha in (0.1, 1.0):
-        inst = new_lmp()
-        try:
+        with new_lmp() as inst:
             inst.commands_string(EIG.format(m=11, stab=f"stabilize {alpha}", shape="shape yes"))
             res[alpha] = lowest_modes(inst)
-        finally:
-            inst.close()
     # first physical mode barely depends on alpha once the soft modes are gone
     assert abs(res[1.0][0] - res[0.1][0]) < 0.05 * res[0.1][0]
     # without stabilization the lowest mode is several times softer: a spurious one
@@ -193,8 +190,7 @@ def test_johnson_cook_heats_only_when_asked(lmp):
           "Tm 893 Cp 910 chi 0.9 rho 2700 rate 1 soften {s} heat {h}")
     out = {}
     for s_, h in ((1, 1), (0, 0)):
-        inst = new_lmp()
-        try:
+        with new_lmp() as inst:
             script = BLOCK.format(perturb="", kernel="updated", nx=6, ny=4).replace(
                 "linear E 1e6 nu 0.25 rho 1000", jc.format(s=s_, h=h))
             inst.commands_string(script)
@@ -205,8 +201,6 @@ def test_johnson_cook_heats_only_when_asked(lmp):
             T = np.array(inst.numpy.extract_atom("temperature")[:n])
             ep = np.array(inst.numpy.extract_atom("eff_plastic_strain")[:n])
             out[(s_, h)] = (T, ep)
-        finally:
-            inst.close()
     T, ep = out[(1, 1)]
     assert ep.max() > 0.01
     assert T.min() >= 293.0 and T.max() > 293.5

@@ -15,13 +15,12 @@ from conftest import ROOT, run_lmp
 
 sys.path.insert(0, str(ROOT / "python"))
 from gsph import taylor  # noqa: E402
+from gsph.plots import read_dump  # noqa: E402
 from gsph.runner import read_table  # noqa: E402
 
 
 def plastic_work(final_dump, resolution):
-    lines = final_dump.read_text().splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
-    eps = np.array([float(line.split()[4]) for line in lines[start:]])
+    eps = read_dump(final_dump)[-1]["epsp"]
     _, dxy, dz = taylor.particles(resolution)
     v0 = dxy * dxy * dz
     return float(np.sum(v0 * (taylor.SY * eps + 0.5 * taylor.H * eps ** 2))), eps.max()
