@@ -334,9 +334,17 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 }
 
 namespace {
+  // whether a built cell has a face of its bound (nb < 0), i.e. is a free-surface cell
+  bool touches_bound(const VoronoiCell &cell)
+  {
+    for (const CellFace &f : cell.faces)
+      if (f.nb < 0) return true;
+    return false;
+  }
+
   // The plain two-pass construction: the box cut by the loose parallelepiped, then (free
-  // surface) the whole cell again with the tight one. Robust; the fast path below falls back
-  // to it.
+  // surface) the whole cell again with the tight one. Robust; voronoi_cell_deformed falls
+  // back to it.
   int deformed_two_pass(int dim, const double xi[3], int n, const double (*xj)[3],
                         const double Finv[9], double half, double box, VoronoiCell &cell,
                         SmoothingWork &work, bool *surface)
@@ -349,32 +357,11 @@ namespace {
     if (surface) *surface = false;
     int st = voronoi_cell(dim, xi, n, xj, box, cell, work, Gl);
     if (st != VORO_OK) return st;
-    bool open = false;
-    for (const CellFace &f : cell.faces) open |= f.nb < 0;
-    if (!open) return VORO_OK;
+    if (!touches_bound(cell)) return VORO_OK;
     if (surface) *surface = true;
     return voronoi_cell(dim, xi, n, xj, box, cell, work, Gt);
   }
 
-  int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
-                    double half, VoronoiCell &cell, SmoothingWork &work, bool *surface,
-                    double *box_out);
-}    // namespace
-
-int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
-                          const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface)
-{
-  double box = 0.0;
-  const int st = deformed_fast(dim, xi, n, xj, Finv, half, cell, work, surface, &box);
-  // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
-  // medium Taylor bar at its first reset): redo such a cell the plain way
-  if (st == VORO_DEGENERATE && box > 0.0)
-    return deformed_two_pass(dim, xi, n, xj, Finv, half, box, cell, work, surface);
-  return st;
-}
-
-namespace {
   int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
                     double half, VoronoiCell &cell, SmoothingWork &work, bool *surface,
                     double *box_out)
@@ -439,6 +426,19 @@ namespace {
   }
 }    // namespace
 
+int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
+                          const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
+                          bool *surface)
+{
+  double box = 0.0;
+  const int st = deformed_fast(dim, xi, n, xj, Finv, half, cell, work, surface, &box);
+  // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
+  // medium Taylor bar at its first reset): redo such a cell the plain way
+  if (st == VORO_DEGENERATE && box > 0.0)
+    return deformed_two_pass(dim, xi, n, xj, Finv, half, box, cell, work, surface);
+  return st;
+}
+
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
                           double bound_interior, double bound_surface, VoronoiCell &cell,
                           SmoothingWork &work, bool *surface)
@@ -446,9 +446,7 @@ int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)
   if (surface) *surface = false;
   const int st = voronoi_cell(dim, xi, n, xj, bound_interior, cell, work);
   if (st != VORO_OK) return st;
-  bool open = false;
-  for (const CellFace &f : cell.faces) open |= f.nb < 0;
-  if (!open) return VORO_OK;
+  if (!touches_bound(cell)) return VORO_OK;
   if (surface) *surface = true;
   return voronoi_cell(dim, xi, n, xj, bound_surface, cell, work);
 }
