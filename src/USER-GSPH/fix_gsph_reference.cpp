@@ -168,8 +168,9 @@ void FixGSPHReference::init()
                "gsph cutfactor above {}",
                cutlist, force->pair->cutforce, listfactor);
 
+  // + skin: the entries kept at a reneighboring serve the resets until the next one (build())
   auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
-  req->set_cutoff(cutlist);
+  req->set_cutoff(cutlist + neighbor->skin);
 }
 
 /* ----------------------------------------------------------------------
@@ -330,9 +331,9 @@ void FixGSPHReference::build()
     ext[j] = radius[j] * MAX(sv(0), 1.0);
   }
   std::vector<double> cG;
-  // The occasional list has the pair cutoff + skin (LAMMPS drops a smaller custom cutoff):
-  // ~3x the atoms within the search radius. Taken at a reneighboring step, the entries within
-  // search + skin are kept per atom; every atom stays within skin/2 of that position until
+  // The occasional list reaches search + skin (or further: without pair gsph's floor request
+  // LAMMPS gives it the pair cutoff + skin, ~3x the atoms). Taken at a reneighboring step, the
+  // entries within search + skin are kept per atom; every atom stays within skin/2 of that position until
   // the next reneighboring when that is checked every step, so later resets before it scan
   // only those: the same candidates in the same order.
   const bool steady = neighbor->dist_check && neighbor->every == 1 && neighbor->delay == 0;

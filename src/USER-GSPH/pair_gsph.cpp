@@ -15,6 +15,8 @@
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
+#include "neigh_request.h"
+#include "neighbor.h"
 #include "update.h"
 
 #include "gsph_kernel.h"
@@ -305,7 +307,16 @@ void PairGSPH::init_style()
   rmax = ref->max_initial_radius();
   if (rmax <= 0.0) error->all(FLERR, "Pair gsph: all support radii are zero: set the radius");
   cut_global = cutfactor * rmax;
-  // no neighbour list of its own: the partners live in fix gsph/reference
+  // No neighbour list of its own: the partners live in fix gsph/reference. But LAMMPS gives
+  // the request with the smallest custom cutoff the full pair cutoff + skin instead (see
+  // Neighbor::morph_unique): the search list of fix gsph/reference (search radius) and the
+  // one of compute gsph/health (about the spacing) would hold 3 to 100 times the atoms they
+  // need. This one, never built, takes that place. With binning only (other styles size
+  // their bins from the smallest cutoff).
+  if (neighbor->style == Neighbor::BIN) {
+    auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
+    req->set_cutoff(1.0e-6 * cut_global);
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -214,3 +214,33 @@ def test_johnson_cook_heats_only_when_asked(lmp):
     T0, ep0 = out[(0, 0)]
     assert ep0.max() > 0.01
     assert np.all(T0 == 0.0)    # no heating, no softening: the field is never initialised
+
+
+def max_list_reach(inst, idx):
+    """Largest distance between an atom and a neighbour in neighbour list idx."""
+    nl = inst.numpy.get_neighlist(idx)
+    x = inst.numpy.extract_atom("x")
+    reach = 0.0
+    for k in range(len(nl)):
+        i, js = nl.get(k)
+        if len(js):
+            reach = max(reach, np.linalg.norm(x[js] - x[i], axis=1).max())
+    return reach
+
+
+def test_search_lists_keep_their_own_cutoffs(lmp):
+    """LAMMPS gives the smallest custom cutoff the pair cutoff + skin instead; pair gsph's
+    floor request keeps both the reset search list and the health list small."""
+    lmp.commands_string(BLOCK.format(perturb="", kernel="updated every 5", nx=6, ny=5)
+                        .replace("cutfactor 3.0", "cutfactor 4.0").replace("search 3.0",
+                                                                           "search 2.0"))
+    lmp.command("neighbor 0.01 bin")
+    lmp.command("compute h all gsph/health 0.1")
+    lmp.command("thermo_style custom step c_h[1]")
+    lmp.command("thermo 5")
+    lmp.command("run 10")
+    skin, radius, spacing = 0.01, 0.2, 0.1
+    ref = max_list_reach(lmp, lmp.find_fix_neighlist("ref", 0))
+    health = max_list_reach(lmp, lmp.find_compute_neighlist("h", 0))
+    assert 0.8 * 2.0 * radius < ref <= 2.0 * radius + skin    # pair cutoff + skin: 0.81
+    assert 0.99 * spacing < health <= 2.0 * spacing           # lattice neighbours, not 0.81
