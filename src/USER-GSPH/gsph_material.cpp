@@ -130,6 +130,85 @@ namespace {
     d = Vec3(a.dot(A * a), dbb - tb * dbc, dcc + tb * dbc);
   }
 
+  // Below this |b_e - I| (every metal: elastic strains ~1e-3) log and exp are power series
+  // of the matrix itself, without eigenvectors (the closed-form eigensolver with its
+  // trigonometry was a tenth of a Taylor bar step). Every matrix in a series is a polynomial
+  // in one symmetric matrix, so all of them commute and their products are symmetric: six
+  // components each (Sym, order xx yy zz xy xz yz).
+  static constexpr double kSeriesNorm = 0.03;
+
+  struct Sym {
+    double xx, yy, zz, xy, xz, yz;
+  };
+
+  inline Sym to_sym(const Mat3 &m)
+  {
+    return {m(0, 0),
+            m(1, 1),
+            m(2, 2),
+            0.5 * (m(0, 1) + m(1, 0)),
+            0.5 * (m(0, 2) + m(2, 0)),
+            0.5 * (m(1, 2) + m(2, 1))};
+  }
+
+  inline Mat3 to_mat(const Sym &a)
+  {
+    Mat3 m;
+    m << a.xx, a.xy, a.xz, a.xy, a.yy, a.yz, a.xz, a.yz, a.zz;
+    return m;
+  }
+
+  // A B for commuting symmetric A, B (then A B is symmetric: its upper triangle)
+  inline Sym mul_commuting(const Sym &a, const Sym &b)
+  {
+    return {a.xx * b.xx + a.xy * b.xy + a.xz * b.xz, a.xy * b.xy + a.yy * b.yy + a.yz * b.yz,
+            a.xz * b.xz + a.yz * b.yz + a.zz * b.zz, a.xx * b.xy + a.xy * b.yy + a.xz * b.yz,
+            a.xx * b.xz + a.xy * b.yz + a.xz * b.zz, a.xy * b.xz + a.yy * b.yz + a.yz * b.zz};
+  }
+
+  // c I + A B
+  inline Sym shift_mul(double c, const Sym &a, const Sym &b)
+  {
+    Sym r = mul_commuting(a, b);
+    r.xx += c;
+    r.yy += c;
+    r.zz += c;
+    return r;
+  }
+
+  // log(I + A), |A|_F < kSeriesNorm: 2 atanh(Z), Z = A (2I + A)^-1 (|Z| ~ |A|/2), through
+  // Z^11: the first term left out is below |Z|^12 / 13 < 1e-23 |Z|
+  inline Mat3 log1p_series(const Mat3 &Am)
+  {
+    const Sym a = to_sym(Am);
+    // (2I + A)^-1 by cofactors (symmetric)
+    const double m00 = 2.0 + a.xx, m11 = 2.0 + a.yy, m22 = 2.0 + a.zz;
+    const double c00 = m11 * m22 - a.yz * a.yz, c11 = m00 * m22 - a.xz * a.xz,
+                 c22 = m00 * m11 - a.xy * a.xy, c01 = a.xz * a.yz - a.xy * m22,
+                 c02 = a.xy * a.yz - a.xz * m11, c12 = a.xy * a.xz - m00 * a.yz;
+    const double idet = 1.0 / (m00 * c00 + a.xy * c01 + a.xz * c02);
+    const Sym inv = {c00 * idet, c11 * idet, c22 * idet, c01 * idet, c02 * idet, c12 * idet};
+    const Sym z = mul_commuting(a, inv), z2 = mul_commuting(z, z);
+    // Horner in Z^2: 1 + Z^2/3 + Z^4/5 + ... + Z^10/11
+    Sym h = {1.0 / 11.0, 1.0 / 11.0, 1.0 / 11.0, 0.0, 0.0, 0.0};
+    for (int k = 9; k >= 1; k -= 2) h = shift_mul(1.0 / k, z2, h);
+    Sym r = mul_commuting(z, h);
+    return 2.0 * to_mat(r);
+  }
+
+  // exp(A) - I, |A|_F < kSeriesNorm, through A^9 (left out: < |A|^10 / 10! ~ 1e-22 |A|):
+  // A (I + A/2 (I + A/3 (... (I + A/9))))
+  inline Mat3 expm1_series(const Mat3 &Am)
+  {
+    const Sym a = to_sym(Am);
+    Sym h = {1.0, 1.0, 1.0, 0.0, 0.0, 0.0};
+    for (int k = 9; k >= 2; --k) {
+      const Sym s = {a.xx / k, a.yy / k, a.zz / k, a.xy / k, a.xz / k, a.yz / k};
+      h = shift_mul(1.0, s, h);
+    }
+    return to_mat(mul_commuting(a, h));
+  }
+
   // V diag(w) V^T into 6 comps
   inline void store_spectral(const Mat3 &V, const Vec3 &w, double *s)
   {
@@ -374,11 +453,18 @@ namespace {
         Mat3 V;
         bool ok = valid_det(Fn.determinant()) && valid_det(Fo.determinant());
         Mat3 bm;
+        bool series = false;
         if (ok) {
           // elastic trial: be_tr = f be_n f^T, kept as be - I
           bm = push_forward(load_sym(hk), increment(Fn, Fo));
-          sym_eig(bm, mu, V);
-          ok = mu.minCoeff() > -1.0 && mu.allFinite();
+          const double nb = bm.norm();
+          series = nb < kSeriesNorm;
+          if (series) {
+            ok = true;
+          } else {
+            sym_eig(bm, mu, V);
+            ok = mu.minCoeff() > -1.0 && mu.allFinite() && std::isfinite(nb);
+          }
         }
         if (!ok) {
           if (bad < 0) bad = k;
@@ -386,6 +472,12 @@ namespace {
           if (psi) psi[k] = 0.0;
           if (dwp) dwp[k] = 0.0;
           eps_p_rate[k] = 0.0;
+          continue;
+        }
+        if (series) {
+          update_series(bm, dt, hk, eps_p[k], eps_p_rate[k],
+                        Law::kUsesT ? &temperature[k] : nullptr, sigma[k], psi ? &psi[k] : nullptr,
+                        dwp ? &dwp[k] : nullptr);
           continue;
         }
         // principal logarithmic elastic strains, volumetric/deviatoric split
@@ -425,6 +517,36 @@ namespace {
    private:
     double K_, G_;
     Law law_;
+
+    // the same update in matrix form (small elastic strains): E = log(be)/2, radial return of
+    // its deviator, be = exp(2 E), Kirchhoff stress K tr(E) I + 2G dev(E)
+    void update_series(const Mat3 &bm, double dt, double *hk, double &eps_p, double &eps_p_rate,
+                       double *temperature, double *sigma, double *psi, double *dwp) const
+    {
+      const double K = K_, G = G_, threeG = 3.0 * G_;
+      const Mat3 E = 0.5 * log1p_series(bm);
+      const double theta = E.trace();
+      Mat3 dev = E - (theta / 3.0) * Mat3::Identity();
+      const double q_tr = kSqrt6 * G * dev.norm();
+      const double T_n = temperature ? *temperature : 0.0;
+      double dep = 0.0, T_new = T_n;
+      double q = q_tr;
+      if (law_.return_map(q_tr, eps_p, T_n, threeG, dt, dep, T_new)) {
+        const double factor = 1.0 - threeG * dep / q_tr;
+        dev *= factor;
+        q = q_tr * factor;
+        eps_p += dep;
+        store_sym(expm1_series(2.0 * dev + (2.0 * theta / 3.0) * Mat3::Identity()), hk);
+      } else {
+        store_sym(bm, hk);
+      }
+      eps_p_rate = dt > 0.0 ? dep / dt : 0.0;
+      if (temperature) *temperature = T_new;
+      if (dwp) *dwp = q * dep;
+      if (psi) *psi = 0.5 * K * theta * theta + G * dev.squaredNorm();
+      const double invJ = std::exp(-theta);
+      store_sym((K * theta * Mat3::Identity() + 2.0 * G * dev) * invJ, sigma);
+    }
   };
 
   /* ----------------------------------------------------------------------

@@ -907,3 +907,52 @@ TEST(Material, FactoryRejectsBadInput)
       << err;
   EXPECT_TRUE(err.empty());
 }
+
+/* ---------------------------------------------------------------------- */
+// The J2 update takes log(be) and exp by power series at small elastic strains and by an
+// eigendecomposition at larger ones: both must give the closed-form radial return (from an
+// independent, iterative eigensolver here), on either side of the switch.
+
+namespace {
+Mat3 spectral(const Mat3 &A, double (*f)(double))
+{
+  Eigen::SelfAdjointEigenSolver<Mat3> es(A);
+  Eigen::Vector3d d = es.eigenvalues();
+  for (int k = 0; k < 3; ++k) d(k) = f(d(k));
+  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+}
+}    // namespace
+
+TEST(MaterialJ2, SeriesAndSpectralPathsGiveTheClosedFormReturn)
+{
+  const double E = 117e9, nu = 0.35, s0 = 0.4e9, H = 0.1e9;
+  const double K = E / (3.0 * (1.0 - 2.0 * nu)), G = E / (2.0 * (1.0 + nu));
+  auto m = make("j2", kTaylor);
+  const Mat3 Q = rotation(0.7, Eigen::Vector3d(1.0, -2.0, 0.5));
+  // trial |be - I| ~ 2.3 amp: 0.005 (elastic) and 0.029 (series; the switch is at 0.03),
+  // 0.040 and 0.092 (spectral); yield at amp ~ 0.0033
+  for (double amp : {0.002, 0.0125, 0.0175, 0.04}) {
+    const Mat3 U =
+        Q * diag(std::exp(amp), std::exp(-0.3 * amp), std::exp(-0.5 * amp)) * Q.transpose();
+    Point p(*m);
+    p.step(U);
+    const Mat3 Etr = 0.5 * spectral(U * U, [](double x) {
+                       return std::log(x);
+                     });
+    const double theta = Etr.trace();
+    const Mat3 dtr = Etr - theta / 3.0 * Mat3::Identity();
+    const double qtr = std::sqrt(1.5) * 2.0 * G * dtr.norm();
+    const double dep = std::max(0.0, (qtr - s0) / (3.0 * G + H));
+    const Mat3 dev = (1.0 - 3.0 * G * dep / qtr) * dtr;
+    const Mat3 tau = K * theta * Mat3::Identity() + 2.0 * G * dev;
+    // the stretch itself is rounded (~1e-16): strains are known to that, stresses to moduli
+    // times that
+    EXPECT_LT((p.kirchhoff() - tau).norm(), 1e-14 * (K + 2.0 * G)) << "amp " << amp;
+    EXPECT_NEAR(p.mp.eps_p, dep, 1e-15) << "amp " << amp;
+    const Mat3 be = spectral(2.0 * (dev + theta / 3.0 * Mat3::Identity()), [](double x) {
+      return std::exp(x);
+    });
+    EXPECT_LT((p.be() - be).norm(), 1e-14) << "amp " << amp;
+    EXPECT_EQ(amp > 0.003, dep > 0.0);
+  }
+}
