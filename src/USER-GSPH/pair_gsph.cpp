@@ -91,7 +91,12 @@ void PairGSPH::compute(int eflag, int vflag)
   double dtmin = BIG, maxdev = 0.0;
   const int nmat = static_cast<int>(materials.size());
 
+  const bool stab_on = stab > 0.0;
   for (int i = 0; i < nlocal; i++) {
+    // The partner rows of atom i + 1 are fetched while atom i is computed: a row ends a few
+    // cache lines into its (maxpartner-wide) allocation, so the hardware prefetcher never
+    // locks on, and the gather stalled on every row's first lines (~40% of a Taylor bar step).
+    if (i + 1 < nlocal) prefetch_rows(i + 1, npartner[i + 1], stab_on);
     const int np = npartner[i];
     if (np == 0) continue;
     FixGSPHMaterial *mat = nullptr;
@@ -103,7 +108,6 @@ void PairGSPH::compute(int eflag, int vflag)
     if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
 
     double Fr[NF], Ft[NF], Fd[NF], dn[3], sig[6], psi = 0.0;
-    const bool stab_on = stab > 0.0;
     const double *nsh = stab_on ? ref->nshape[i] : nullptr;
     GSPH::gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
     mul3(Fr, facc[i], Ft);
@@ -185,6 +189,30 @@ void PairGSPH::compute(int eflag, int vflag)
     ref->maxdev = maxdev;
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGSPH::prefetch_rows(int i, int np, bool shape) const
+{
+#if defined(__GNUC__)
+  constexpr int LINE = 64;
+  const char *b = reinterpret_cast<const char *>(ref->bgrad[i]);
+  for (int off = 0; off < 3 * np * static_cast<int>(sizeof(double)); off += LINE)
+    __builtin_prefetch(b + off);
+  const char *p = reinterpret_cast<const char *>(ref->pindex[i]);
+  for (int off = 0; off < np * static_cast<int>(sizeof(int)); off += LINE)
+    __builtin_prefetch(p + off);
+  if (shape) {
+    const char *n = reinterpret_cast<const char *>(ref->nshape[i]);
+    for (int off = 0; off < np * static_cast<int>(sizeof(double)); off += LINE)
+      __builtin_prefetch(n + off);
+  }
+#else
+  (void) i;
+  (void) np;
+  (void) shape;
+#endif
 }
 
 /* ----------------------------------------------------------------------

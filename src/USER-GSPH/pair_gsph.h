@@ -47,6 +47,7 @@ class PairGSPH : public Pair {
   double dt_stable, eng_stab;
 
   void allocate();
+  void prefetch_rows(int, int, bool) const;
 };
 
 }    // namespace LAMMPS_NS
