@@ -22,6 +22,10 @@ VISCOSITY = (0.06, 0.0)    # linear, quadratic bulk viscosity (MACHDYN's Taylor-
 # drop partners with |B_IJ| < 1e-2 max|B_I.| (linear consistency restored exactly): 1.2-1.4x
 # faster, final length / radius / eps_p unchanged to 4 digits at coarse and medium resolution
 PRUNE = 1e-2
+# supports grow with the stretch up to CAP x the initial radius (a lower cap inverts particles
+# of the medium bar); the search radius needs the largest support plus the cell's reach
+# (at most 2.3 x R0 measured over the medium bar's resets)
+CAP, SEARCH = 1.5, 2.5
 # updated*/adaptive/total/nodal: symmetric pair of bars, pair_style gsph weight volume
 # (updated-cell: weight cell); wall: fix gsph/wall with weight cell (the previous default),
 # wall-volume: fix gsph/wall with weight volume
@@ -101,7 +105,7 @@ neigh_modify every 1 delay 0 check yes one 20000 page 400000
 read_data bar.data
 {common}{start}pair_style gsph cutfactor 3.0{stab} weight {weight}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search 3.0{shape} prune {PRUNE}
+fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search {SEARCH} cap {CAP}{shape} prune {PRUNE}
 fix mat all gsph/material j2 E {E} nu {NU} sigma0 {SY} H {H} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 {wallfix}

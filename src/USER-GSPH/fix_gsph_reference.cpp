@@ -91,6 +91,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       else
         error->all(FLERR, iarg + 1,
                    "Fix gsph/reference: support must be metric, grow or fixed, not {}", val);
+    } else if (kw == "cap") {
+      support_cap = utils::numeric(FLERR, val, false, lmp);
+      if (support_cap < 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: cap must be >= 1");
     } else if (kw == "prune") {
       prune_tol = utils::numeric(FLERR, val, false, lmp);
       if (prune_tol < 0.0 || prune_tol >= 1.0)
@@ -159,9 +162,15 @@ void FixGSPHReference::init()
   if (modify->get_fix_by_style("^gsph/reference").size() > 1)
     error->all(FLERR, "Only one fix gsph/reference may be defined");
 
-  cutlist = listfactor * max_initial_radius();
+  const double rinit = max_initial_radius();
+  cutlist = listfactor * rinit;
   // a grown support must still leave room for the cell within the candidate radius
-  rcap = 0.5 * cutlist;
+  rcap = support_cap > 0.0 ? support_cap * rinit : 0.5 * cutlist;
+  if (grow_support == 1 && rcap >= cutlist)
+    error->all(FLERR,
+               "Fix gsph/reference: support cap {} must stay below the search factor {} (the "
+               "cells need room within the search radius)",
+               support_cap, listfactor);
   if (cutlist > force->pair->cutforce)
     error->all(FLERR,
                "Fix gsph/reference: search radius {} exceeds the pair cutoff {}; raise pair_style "

@@ -84,7 +84,8 @@ class FixGSPHReference : public Fix {
   bigint nresets;
   double reset_time;
   double cutlist, rcap;
-  double *r0;    // initial support radius of the atom
+  double support_cap = 0.0;    // grown supports <= cap x initial radius (0: half the search)
+  double *r0;                  // initial support radius of the atom
   int grow_support;
   int store_shape;    // keep N_J(X_I) per partner (for pair stabilization)
   double **nshape;

@@ -244,3 +244,22 @@ def test_search_lists_keep_their_own_cutoffs(lmp):
     health = max_list_reach(lmp, lmp.find_compute_neighlist("h", 0))
     assert 0.8 * 2.0 * radius < ref <= 2.0 * radius + skin    # pair cutoff + skin: 0.81
     assert 0.99 * spacing < health <= 2.0 * spacing           # lattice neighbours, not 0.81
+
+
+@pytest.mark.parametrize("cap,expect", [("", 1.5), (" cap 1.2", 1.2)])
+def test_grown_support_is_capped(lmp, cap, expect):
+    """A reset after a 1.6x stretch grows the supports to min(1.6, cap) x the initial radius
+    (default cap: half the search factor, 3.0 here)."""
+    lmp.commands_string(BLOCK.format(perturb="", kernel="updated every 1" + cap, nx=7, ny=5))
+    lmp.command("run 0")
+    n = lmp.get_natoms()
+    x = lmp.numpy.extract_atom("x")[:n]
+    x[:, 0] *= 1.6
+    lmp.command("run 1")
+    np.testing.assert_allclose(lmp.numpy.extract_atom("radius")[:n], expect * 0.2, rtol=1e-12)
+
+
+def test_support_cap_must_leave_room_in_the_search(lmp):
+    with pytest.raises(Exception, match="cap 3 must stay below the search factor 3"):
+        lmp.commands_string(BLOCK.format(perturb="", kernel="updated cap 3.0", nx=4, ny=4))
+        lmp.command("run 0")
