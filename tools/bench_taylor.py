@@ -130,6 +130,11 @@ def main():
     for e in eff:
         effl.append(f"| {e['case']} | {e['loop_s']:.2f} | {e['particle_steps_per_s']:.3g} | "
                     f"{e['vs_j2_no_effects']:.3f} |")
+    effl += ["", "The johnson_cook rows use A = sigma0, B = H, n = 1: the hardening curve of j2. With "
+             "every effect off the difference to j2 is Johnson-Cook's general hardening law (a "
+             "bracketed Newton return with a pow per iteration, j2's linear law returns in closed "
+             "form), not an effect: rate, softening and heating are template flags of the law, "
+             "compiled out when off."]
     text = "\n".join(lines + ratio + effl)
     print(text)
     summ = Path(a.summary)
@@ -137,7 +142,7 @@ def main():
             "`.venv/bin/python tools/bench_taylor.py` (shared 2-core machine, single runs).\n"
             "Each code runs the whole impact to 80 us with its own settings and CFL step "
             f"(GSPH: SCNI, stabilize {taylor.STABILIZE}, viscosity 0.06, weight volume, prune "
-            f"{taylor.PRUNE}; `updated` = the bar and "
+            f"{taylor.PRUNE}, search {taylor.SEARCH}, cap {taylor.CAP}; `updated` = the bar and "
             "its mirror image (2N particles), `wall-volume` = fix gsph/wall (N particles); "
             "tlsph: anchors.md settings).\n\n")
     summ.write_text(head + text + "\n")
