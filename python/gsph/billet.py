@@ -15,6 +15,35 @@ NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the s
                       # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
 STABILIZE = 0.3
+
+
+def homogeneous_force(strain):
+    """Platen force per unit thickness of the frictionless billet, exact for the package's
+    compressible neo-Hookean (tau = mu (b - I) + lambda ln J I) in homogeneous plane strain:
+    F = diag(a, l, 1) with l = 1 - strain and the lateral stretch a from tau_xx = 0,
+    mu (a^2 - 1) + lambda ln(a l) = 0; force = |tau_yy| L / l. The volumetric term grows only
+    like ln J while mu (a^2 - 1) grows like 1/l^2, so the billet loses volume at large strains
+    (J = 0.98 / 0.86 / 0.55 at 0.3 / 0.7 / 0.9) and the incompressible form mu |l - l^-3| L
+    overestimates the force (5 % at 0.3, 35 % at 0.7)."""
+    mu = E / (2 * (1 + NU))
+    lam_l = E * NU / ((1 + NU) * (1 - 2 * NU))
+    out = []
+    for s in np.atleast_1d(np.asarray(strain, dtype=float)):
+        stretch = 1.0 - s
+        lo, hi = 1.0, 2.0
+        while mu * (hi * hi - 1) + lam_l * np.log(hi * stretch) < 0.0:
+            hi *= 2.0
+        for _ in range(100):    # bisection: the residual increases with a
+            mid = 0.5 * (lo + hi)
+            if mu * (mid * mid - 1) + lam_l * np.log(mid * stretch) < 0.0:
+                lo = mid
+            else:
+                hi = mid
+        a = 0.5 * (lo + hi)
+        out.append(abs(mu * (stretch ** 2 - 1) + lam_l * np.log(a * stretch)) * L / stretch)
+    return np.array(out) if np.ndim(strain) else float(out[0])
+
+
 VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-unstab",
             "eulerian-unstab", "nodal-unstab", "tlsph", "ulsph")
 

@@ -106,14 +106,13 @@ class Run:
 
 def billet_reference(strain, kind="neohookean"):
     """Frictionless plane-strain closed forms, force per unit thickness on a platen:
-    neo-Hookean incompressible: |P| L0 with nominal P = mu (lambda - lambda^-3) (= Cauchy stress
-    times the current width L0/lambda); hypoelastic linear (MACHDYN's model, anchors.md):
+    neo-Hookean: the exact homogeneous solution of the package's compressible model
+    (billet.homogeneous_force); hypoelastic linear (MACHDYN's model, anchors.md):
     E/(1-nu^2) |ln(1-e)| L0 (1-e)^(-nu/(1-nu))."""
     E, nu, L = _billet.E, _billet.NU, _billet.L
     lam = 1.0 - np.asarray(strain)
     if kind == "neohookean":
-        mu = E / (2 * (1 + nu))
-        return mu * (1.0 / lam ** 3 - lam) * L
+        return _billet.homogeneous_force(strain)
     return E / (1 - nu ** 2) * np.abs(np.log(lam)) * L * lam ** (-nu / (1 - nu))
 
 
@@ -137,7 +136,7 @@ def plot_billet_force(dirs, out):
     e = np.linspace(0, 0.92, 300)
     for ax, logy in zip(axes, (False, True)):
         ax.plot(e, billet_reference(e), color="0.2", lw=2.2, ls="-",
-                label="frictionless reference, neo-Hookean (incompressible)")
+                label="frictionless reference, neo-Hookean (exact, homogeneous)")
         ax.plot(e, billet_reference(e, "hypo"), color="0.5", lw=1.6, ls="--",
                 label="frictionless reference, hypoelastic linear (MACHDYN's law)")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]

@@ -1,5 +1,6 @@
-"""Billet between frictionless platens against the closed form (incompressible neo-Hookean,
-plane strain, homogeneous): nominal stress P = mu (lambda - lambda^-3), force = |P| L."""
+"""Frictionless billet against the exact homogeneous solution of the package's compressible
+neo-Hookean (gsph.billet.homogeneous_force; plane strain, free lateral surfaces). Frictionless
+platens by symmetry (the billet and its mirror image in a y-periodic box that shrinks)."""
 import json
 import subprocess
 import sys
@@ -10,20 +11,33 @@ import pytest
 from conftest import ROOT, mpirun_env
 
 
-def test_frictionless_billet_force_matches_closed_form(tmp_path):
+def test_frictionless_billet_force_matches_exact_solution(tmp_path):
     pytest.importorskip("lammps")
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph.billet import homogeneous_force
     out = tmp_path / "billet"
     subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "coarse",
-                    "--platen", "slip", "--out", str(out)], check=True, cwd=ROOT,
+                    "--platen", "symmetric", "--out", str(out)], check=True, cwd=ROOT,
                    env=mpirun_env(), capture_output=True, text=True, timeout=600)
     s = json.loads((out / "summary.json").read_text())
-    assert s["platen"] == "slip"
+    assert s["platen"] == "symmetric"
     fs = np.array(s["force_strain"])
-    E, nu, L = 1.0, 0.49, 2.54
-    mu = E / (2 * (1 + nu))
-    assert fs[:, 0].max() > 0.25
-    for e in (0.1, 0.2):
+    assert fs[:, 0].max() > 0.65
+    for e in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
         near = np.abs(fs[:, 0] - e) < 0.02
-        lam = 1 - e
-        ref = abs(mu * (lam - lam ** -3)) * L
+        ref = homogeneous_force(e)
         assert abs(fs[near, 1].mean() - ref) < 0.05 * ref, (e, fs[near, 1].mean(), ref)
+
+
+def test_exact_solution_limits():
+    """Small strains: plane-strain uniaxial stress, force = E/(1-nu^2) strain L; large strains:
+    the compressible model loses volume (J = a l < 1), so it is softer than the incompressible
+    form mu |l - l^-3| L."""
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph.billet import E, NU, L, homogeneous_force
+    e = 1e-5
+    assert homogeneous_force(e) == pytest.approx(E / (1 - NU ** 2) * e * L, rel=1e-3)
+    mu = E / (2 * (1 + NU))
+    for e in (0.3, 0.7):
+        lam = 1 - e
+        assert homogeneous_force(e) < mu * (lam ** -3 - lam) * L
