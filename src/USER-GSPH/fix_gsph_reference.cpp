@@ -18,6 +18,7 @@
 #include "pair.h"
 #include "update.h"
 
+#include "gsph_build.h"
 #include "gsph_mls.h"
 #include "gsph_partners.h"
 #include "gsph_smoothing.h"
@@ -284,16 +285,55 @@ void FixGSPHReference::reset_reference()
 void FixGSPHReference::build()
 {
   const double t0 = platform::walltime();
-  const int dim = domain->dimension;
-  const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  double **x0 = atom->x0;
-  double *vfrac = atom->vfrac;
-  double *radius = atom->radius;
+  check_atoms();
+  comm->forward_comm(this);    // ghosts need the volumes, radii and F_acc just updated
+
+  const int nall = atom->nlocal + atom->nghost;
+  pass.dim = domain->dimension;
+  pass.metric = (grow_support == 2);
+  pass.cut2 = cutlist * cutlist;
+  support_extents(nall);
+  candidate_list(nall);
+
+  work->rcond_min = rcond_min;
+  // partners go straight into the per-atom arrays; only those beyond the current maxpartner
+  // wait in buf_pj/pb/pn (row, first entry in buf_ovrow) until the arrays have grown
+  pass.mp_old = maxpartner;
+  pass.maxlocal = 0;
+  buf_pj.clear();
+  buf_pb.clear();
+  buf_pn.clear();
+  buf_ovrow.clear();
+  for (int i = 0; i < atom->nlocal; i++) build_atom(i);
+
+  update_cell_ratio();
+  log_fallbacks();
+  flush_overflow();
+  set_reference_positions();
+
+  if (pass.record) {
+    comp_stamp = neighbor->ncalls;
+    comp_nall = nall;
+  }
+  built = 1;
+  last_reset = update->ntimestep;
+  maxdev = 0.0;
+  nresets++;
+  reset_time += platform::walltime() - t0;
+}
+
+/* ----------------------------------------------------------------------
+   every atom of the group needs a positive volume and support radius; the first build
+   takes the initial support radius
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::check_atoms()
+{
+  const double *vfrac = atom->vfrac;
+  const double *radius = atom->radius;
   const int *mask = atom->mask;
   const tagint *tag = atom->tag;
-
-  for (int i = 0; i < nlocal; i++) {
+  for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (!(vfrac[i] > 0.0))
       error->one(FLERR, "GSPH atom {} has volume {}: set a positive volume (set ... volume)",
@@ -305,53 +345,46 @@ void FixGSPHReference::build()
                  "set ... diameter)",
                  tag[i], radius[i]);
   }
-  comm->forward_comm(this);    // ghosts need the volumes, radii and F_acc just updated
+}
 
-  // kernel metric G = F_acc^-1 per atom (support = image of the initial sphere) and the
-  // largest extent of that support, R * ||F_acc||_F (>= R * sigma_max)
-  const int nall = nlocal + atom->nghost;
-  const bool metric = (grow_support == 2);
-  std::vector<double> &Gall = buf_G, &ext = buf_ext;
-  ext.resize(nall);
-  if (metric) Gall.resize(9 * static_cast<size_t>(nall));
-  for (int j = 0; j < nall; j++) {
-    if (!metric) {
-      ext[j] = radius[j];
-      continue;
-    }
-    // support = F_acc applied to the initial sphere, but never narrower than the initial
-    // sphere: semi-axes R * max(sigma_k, 1), so compressed directions keep their neighbours
-    const double *A = facc[j];
-    Eigen::Matrix3d M;
-    M << A[0], A[1], A[2], A[3], A[4], A[5], A[6], A[7], A[8];
-    double *g = &Gall[9 * static_cast<size_t>(j)];
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Vector3d sv = svd.singularValues();
-    if (!(sv(2) > 0.0) || !M.allFinite()) {
-      for (int c = 0; c < 9; c++) g[c] = (c % 4 == 0) ? 1.0 : 0.0;
-      ext[j] = radius[j];
-      continue;
-    }
-    Eigen::Vector3d inv;
-    for (int k = 0; k < 3; k++) inv(k) = 1.0 / MAX(sv(k), 1.0);
-    const Eigen::Matrix3d Gm = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
-    for (int a = 0; a < 3; a++)
-      for (int b = 0; b < 3; b++) g[3 * a + b] = Gm(a, b);
-    ext[j] = radius[j] * MAX(sv(0), 1.0);
+/* ----------------------------------------------------------------------
+   largest extent of every local and ghost atom's support (buf_ext) and, with support
+   metric, its kernel metric G = F_acc^-1 (buf_G): the support is the image of the initial
+   sphere, never narrower than it (GSPH::support_metric)
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::support_extents(int nall)
+{
+  const double *radius = atom->radius;
+  buf_ext.resize(nall);
+  if (!pass.metric) {
+    for (int j = 0; j < nall; j++) buf_ext[j] = radius[j];
+    return;
   }
-  std::vector<double> cG;
+  buf_G.resize(9 * static_cast<size_t>(nall));
+  for (int j = 0; j < nall; j++)
+    buf_ext[j] = radius[j] * GSPH::support_metric(facc[j], &buf_G[9 * static_cast<size_t>(j)]);
+}
+
+/* ----------------------------------------------------------------------
+   the candidate list of this build: the occasional list, or the compact list kept from it
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::candidate_list(int nall)
+{
   // The occasional list reaches search + skin (or further: without pair gsph's floor request
   // LAMMPS gives it the pair cutoff + skin, ~3x the atoms). Taken at a reneighboring step, the
   // entries within search + skin are kept per atom; every atom stays within skin/2 of that position until
   // the next reneighboring when that is checked every step, so later resets before it scan
   // only those: the same candidates in the same order.
   const bool steady = neighbor->dist_check && neighbor->every == 1 && neighbor->delay == 0;
-  const bool use_comp = steady && comp_stamp == neighbor->ncalls && comp_nall == nall;
-  const bool record = steady && !use_comp && update->ntimestep == neighbor->lastcall;
-  if (!use_comp) neighbor->build_one(list);
+  pass.use_comp = steady && comp_stamp == neighbor->ncalls && comp_nall == nall;
+  pass.record = steady && !pass.use_comp && update->ntimestep == neighbor->lastcall;
+  if (!pass.use_comp) neighbor->build_one(list);
   const double rc = (cutlist + neighbor->skin) * (1.0 + 1.0e-10);
-  const double rc2 = rc * rc;
-  if (record) {
+  pass.rc2 = rc * rc;
+  if (pass.record) {
+    const int nlocal = atom->nlocal;
     comp_stamp = -1;    // valid only once complete
     comp_off.assign(nlocal + 1, 0);
     size_t total = 0;
@@ -362,299 +395,355 @@ void FixGSPHReference::build()
       comp_cap = total;
     }
   }
+}
 
-  // candidates of atom i: i itself first, then its neighbours within the search radius
-  std::vector<double> cx, cvol, cR, cE, Nbuf;
-  std::vector<char> keep;
-  GSPH::VoronoiCell cellbuf;
-  work->rcond_min = rcond_min;
-  std::vector<int> cidx;
-  // build buffers persist between resets: re-touching tens of MB each time cost page faults
-  std::vector<double> &B = buf_B;
-  // partners go straight into the per-atom arrays; only those beyond the current maxpartner
-  // wait here (row, first entry) until the arrays have grown
-  std::vector<int> &pj = buf_pj, &ovrow = buf_ovrow;
-  std::vector<double> &pb = buf_pb;
-  std::vector<double> &pn = buf_pn;
-  const int mp_old = maxpartner;
-  int maxlocal = 0;
-  pj.clear();
-  pb.clear();
-  pn.clear();
-  ovrow.clear();
-  const double cut2 = cutlist * cutlist;
-  double rmax_seen = 0.0;
+/* ----------------------------------------------------------------------
+   partners, gradients and weight of local atom i
+------------------------------------------------------------------------- */
 
-  for (int i = 0; i < nlocal; i++) {
-    npartner[i] = 0;
-    if (record) comp_off[i + 1] = comp_off[i];
-    if (!(mask[i] & groupbit)) continue;
-    const double *xi = x[i];
-    // all candidates within the search radius, i itself first; returns their number and
-    // their largest extent. The buffers are sized once and filled by index, every neighbour
-    // written and then kept or not by advancing the count: a push_back per value, and a
-    // branch per neighbour that is in the search sphere at random, cost more than the search.
-    auto gather_candidates = [&](double &emax, bool rec) {
-      const int *jlist = use_comp ? comp_j.get() + comp_off[i] : list->firstneigh[i];
-      const int jnum = use_comp ? comp_off[i + 1] - comp_off[i] : list->numneigh[i];
-      int *cj = rec ? comp_j.get() + comp_off[i] : nullptr;
-      int mc = 0;
-      const size_t cap = static_cast<size_t>(jnum) + 1;
-      if (cidx.size() < cap) {
-        cx.resize(3 * cap);
-        cvol.resize(cap);
-        cR.resize(cap);
-        cE.resize(cap);
-        cidx.resize(cap);
-      }
-      double *px = cx.data(), *pv = cvol.data(), *pr = cR.data(), *pe = cE.data();
-      int *pi = cidx.data();
-      const double *xx = x[0];
-      const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
-      // locals, not the captured references: those are reloaded after every store
-      const double c2 = cut2;
-      const int bit = groupbit;
-      const bool d3 = (dim == 3);
-      px[0] = px[1] = px[2] = 0.0;
-      pi[0] = i;
-      int m = 1, nzero = 0;
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const double *xj = xx + 3 * static_cast<size_t>(j);
-        const double dx = xj[0] - xi0, dy = xj[1] - xi1;
-        const double dz = d3 ? xj[2] - xi2 : 0.0;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        px[3 * m] = dx;
-        px[3 * m + 1] = dy;
-        px[3 * m + 2] = dz;
-        pi[m] = j;
-        const int in = static_cast<int>((mask[j] & bit) != 0) & static_cast<int>(r2 < c2);
-        nzero += in & static_cast<int>(r2 == 0.0);
-        m += in;
-        if (rec) {
-          cj[mc] = j;
-          mc += static_cast<int>(r2 < rc2);
-        }
-      }
-      if (rec) comp_off[i + 1] = comp_off[i] + mc;
-      double e = 0.0;
-      for (int c = 0; c < m; c++) {
-        const int j = pi[c];
-        pv[c] = vfrac[j];
-        pr[c] = radius[j];
-        pe[c] = ext[j];
-        e = MAX(e, ext[j]);
-      }
-      if (nzero)
-        for (int c = 1; c < m; c++)
-          if (px[3 * c] * px[3 * c] + px[3 * c + 1] * px[3 * c + 1] +
-                  px[3 * c + 2] * px[3 * c + 2] ==
-              0.0)
-            error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", tag[i],
-                       tag[pi[c]]);
-      if (metric) {
-        if (cG.size() < 9 * static_cast<size_t>(m)) cG.resize(9 * static_cast<size_t>(m));
-        for (int c = 0; c < m; c++)
-          for (int q = 0; q < 9; q++) cG[9 * c + q] = Gall[9 * static_cast<size_t>(pi[c]) + q];
-      }
-      emax = e;
-      return m;
-    };
-    double rjmax = 0.0;
-    int n = gather_candidates(rjmax, record);
-    GSPH::MLSNodes nodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(), cR.data(),
-                         metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
-    B.assign(3 * static_cast<size_t>(n), 0.0);
-    const double origin[3] = {0.0, 0.0, 0.0};
-    int status = 0;
-    double wi = vfrac[i];
-    if (integration == SCNI) {
-      // surface cells are bounded by the deformed initial cell F_acc (cube of the initial
-      // spacing), which is exact on a lattice and follows the material afterwards
-      const double *Fa = facc[i];
-      const double detF = GSPH::det3(Fa);
-      const double s0 = std::pow(vfrac[i] / detF, 1.0 / dim);
-      double Finv[9];
-      GSPH::inv3(Fa, Finv);
-      GSPH::VoronoiCell &cell = cellbuf;
-      status = GSPH::voronoi_cell_deformed(dim, origin, n - 1,
-                                           reinterpret_cast<const double(*)[3]>(cx.data() + 3),
-                                           Finv, 0.5 * s0, cell, *work);
-      if (status != 0)
-        error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
-                   status);
-      // every node whose kernel covers a face centroid must be among the candidates
-      double cmax = 0.0;
-      for (const auto &f : cell.faces)
-        cmax = MAX(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
-      if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
-        error->one(FLERR,
-                   "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
-                   "its quadrature points need neighbours beyond the search radius {}: raise "
-                   "fix gsph/reference search (and pair_style gsph cutfactor)",
-                   tag[i], cmax, rjmax, cutlist);
-      rmax_seen = MAX(rmax_seen, cmax);
-      // keep only the candidates whose kernel can reach a face centroid: the MLS sums at
-      // every face then run over tens of nodes instead of the whole search sphere. Every
-      // candidate is copied down and kept by advancing the count (kept at random: a branch
-      // here mispredicts)
-      int m = 0;
-      for (int c = 0; c < n; c++) {
-        const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
-        const double v = cvol[c], r = cR[c], e = cE[c];
-        const int j = cidx[c];
-        const double lim = cmax + e;
-        cx[3 * m] = p0;
-        cx[3 * m + 1] = p1;
-        cx[3 * m + 2] = p2;
-        cvol[m] = v;
-        cR[m] = r;
-        cE[m] = e;
-        cidx[m] = j;
-        if (metric)
-          for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
-        m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
-      }
-      n = m;
-      nodes.n = n;
-      status = GSPH::scni_gradients(dim, cell, nodes, radius[i],
-                                    reinterpret_cast<double(*)[3]>(B.data()), *work);
-      wi = cell.volume;
-      if (status == GSPH::MLS_TOO_FEW || status == GSPH::MLS_ILL_CONDITIONED) {
-        // a face centroid of a badly distorted surface cell cannot be fitted: this particle
-        // takes the MLS gradient at its own position (still linearly exact), with the
-        // supports of its candidates widened for this one fit if even that is degenerate
-        // (all candidates again, not only those that reach the faces); counted and logged
-        n = gather_candidates(rjmax, false);
-        nodes = GSPH::MLSNodes{n, reinterpret_cast<const double(*)[3]>(cx.data()), cvol.data(),
-                               cR.data(),
-                               metric ? reinterpret_cast<const double(*)[9]>(cG.data()) : nullptr};
-        B.assign(3 * static_cast<size_t>(n), 0.0);
-        for (int widen = 0; widen < 4; widen++) {
-          status = GSPH::nodal_gradients(dim, origin, nodes, radius[i] * (1 << widen),
-                                         reinterpret_cast<double(*)[3]>(B.data()), *work);
-          if (status == GSPH::MLS_OK) break;
-          for (int c = 0; c < n; c++) cR[c] = MIN(2.0 * cR[c], cutlist);
-        }
-        if (status == GSPH::MLS_OK) nfallback_local++;
-      }
-    } else {
-      status = GSPH::nodal_gradients(dim, origin, nodes, radius[i],
-                                     reinterpret_cast<double(*)[3]>(B.data()), *work);
-    }
-    if (status == GSPH::MLS_TOO_FEW)
-      error->one(FLERR,
-                 "Fix gsph/reference: atom {} has too few neighbours ({}) for linear MLS shape "
-                 "functions at its quadrature points: increase the support radius",
-                 tag[i], n - 1);
-    if (status == GSPH::MLS_ILL_CONDITIONED)
-      error->one(FLERR,
-                 "Fix gsph/reference: MLS moment matrix near atom {} is ill-conditioned (rcond < "
-                 "{}): neighbours are (nearly) collinear/coplanar; increase the support radius",
-                 tag[i], rcond_min);
-    if (status != 0)
-      error->one(FLERR, "Fix gsph/reference: shape functions of atom {} failed (code {})", tag[i],
-                 status);
-    wvol[i] = wi;
-    if (store_shape) {
-      Nbuf.assign(n, 0.0);
-      double rc = 0.0;
-      const int st =
-          GSPH::mls_shape(dim, origin, nodes, radius[i], Nbuf.data(), nullptr, &rc, rcond_min);
-      if (st != GSPH::MLS_OK)
-        error->one(FLERR, "Fix gsph/reference: MLS shape functions at atom {} failed (code {})",
-                   tag[i], st);
-    }
-    // drop partners with negligible gradients (e.g. nodes reached only from the tiny faces a
-    // near-lattice splits its degenerate vertices into) and restore exact linear consistency,
-    // sum_J B_J = 0 and sum_J X_J (x) B_J = I, by the least-norm correction B_J += L p_J
-    keep.assign(n, 1);
-    if (prune_tol > 0.0) {
-      double bmax = 0.0;
-      for (int c = 0; c < n; c++) {
-        const double *b = &B[3 * c];
-        bmax = MAX(bmax, b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-      }
-      const double lim = prune_tol * prune_tol * bmax;
-      int ndrop = 0;
-      for (int c = 0; c < n; c++) {
-        const double *b = &B[3 * c];
-        const bool small = b[0] * b[0] + b[1] * b[1] + b[2] * b[2] < lim;
-        if (small && !(store_shape && Nbuf[c] != 0.0)) {
-          keep[c] = 0;
-          ndrop++;
-        }
-      }
-      if (ndrop) {
-        Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-        Eigen::Matrix<double, 3, 4> Rm = Eigen::Matrix<double, 3, 4>::Zero();
-        for (int a = 0; a < dim; a++) Rm(a, a + 1) = 1.0;
-        for (int c = 0; c < n; c++) {
-          if (!keep[c]) continue;
-          const Eigen::Vector4d pc(1.0, cx[3 * c], cx[3 * c + 1], dim == 3 ? cx[3 * c + 2] : 0.0);
-          M += pc * pc.transpose();
-          const Eigen::Vector3d bc(B[3 * c], B[3 * c + 1], B[3 * c + 2]);
-          Rm -= bc * pc.transpose();
-        }
-        if (dim == 2) {
-          M(3, 3) = 1.0;    // z row/column unused in 2d
-          Rm(2, 3) = 0.0;
-        }
-        const Eigen::Matrix<double, 3, 4> Lm = Rm * M.inverse();
-        for (int c = 0; c < n; c++) {
-          if (!keep[c]) continue;
-          const Eigen::Vector4d pc(1.0, cx[3 * c], cx[3 * c + 1], dim == 3 ? cx[3 * c + 2] : 0.0);
-          const Eigen::Vector3d d = Lm * pc;
-          for (int a = 0; a < dim; a++) B[3 * c + a] += d(a);
-        }
-      }
-    }
-    int np = 0;
-    // rows in locals: the member pointers would be reloaded after every store
-    tagint *prow = partner[i];
-    int *irow = pindex[i];
-    double *brow = bgrad[i];
-    double *nrow = store_shape ? nshape[i] : nullptr;
-    for (int c = 0; c < n; c++) {
-      const double *b = &B[3 * c];
-      const double nv = store_shape ? Nbuf[c] : 0.0;
-      if (!keep[c]) continue;
-      if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0 && nv == 0.0) continue;
-      const int j = cidx[c];
-      if (np < mp_old) {
-        prow[np] = tag[j];
-        irow[np] = j;
-        double *bg = brow + 3 * np;
-        bg[0] = b[0];
-        bg[1] = b[1];
-        bg[2] = b[2];
-        if (nrow) nrow[np] = nv;
-      } else {
-        if (np == mp_old) {
-          ovrow.push_back(i);
-          ovrow.push_back(static_cast<int>(pj.size()));
-        }
-        pj.push_back(j);
-        pb.insert(pb.end(), b, b + 3);
-        if (store_shape) pn.push_back(nv);
-      }
-      np++;
-    }
-    npartner[i] = np;
-    maxlocal = MAX(maxlocal, np);
+static constexpr double ORIGIN[3] = {0.0, 0.0, 0.0};
+
+void FixGSPHReference::build_atom(int i)
+{
+  npartner[i] = 0;
+  if (pass.record) comp_off[i + 1] = comp_off[i];
+  if (!(atom->mask[i] & groupbit)) return;
+  double rjmax = 0.0;
+  int n = gather_candidates(i, rjmax, pass.record);
+  GSPH::MLSNodes nodes = candidate_nodes(n);
+  buf_B.assign(3 * static_cast<size_t>(n), 0.0);
+  int status = 0;
+  double wi = atom->vfrac[i];
+  if (integration == SCNI) {
+    status = scni_atom(i, n, rjmax, nodes, wi);
+  } else {
+    status = GSPH::nodal_gradients(pass.dim, ORIGIN, nodes, atom->radius[i],
+                                   reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
   }
+  check_mls_status(i, status, n);
+  wvol[i] = wi;
+  if (store_shape) shape_values(i, nodes, n);
+  // drop partners with negligible gradients (e.g. nodes reached only from the tiny faces a
+  // near-lattice splits its degenerate vertices into) and restore exact linear consistency,
+  // sum_J B_J = 0 and sum_J X_J (x) B_J = I, by the least-norm correction B_J += L p_J
+  if (buf_keep.size() < static_cast<size_t>(n)) buf_keep.resize(n);
+  GSPH::prune_gradients(pass.dim, n, buf_cx.data(), buf_B.data(), buf_keep.data(), prune_tol,
+                        store_shape ? buf_N.data() : nullptr);
+  store_partners(i, n);
+}
 
-  // cells vs particle volumes: below 1 the particles crowd closer than their volumes allow
-  // (compaction that F does not see); pair_style gsph weight decides which one carries stress
+/* ----------------------------------------------------------------------
+   all candidates of atom i within the search radius, i itself first, into buf_c*; returns
+   their number and (emax) their largest extent; rec: record the compact list entries
+------------------------------------------------------------------------- */
+
+int FixGSPHReference::gather_candidates(int i, double &emax, bool rec)
+{
+  // The buffers are sized once and filled by index, every neighbour written and then kept
+  // or not by advancing the count: a push_back per value, and a branch per neighbour that is
+  // in the search sphere at random, cost more than the search.
+  const bool use_comp = pass.use_comp;
+  const int *jlist = use_comp ? comp_j.get() + comp_off[i] : list->firstneigh[i];
+  const int jnum = use_comp ? comp_off[i + 1] - comp_off[i] : list->numneigh[i];
+  int *cj = rec ? comp_j.get() + comp_off[i] : nullptr;
+  int mc = 0;
+  const size_t cap = static_cast<size_t>(jnum) + 1;
+  if (buf_cidx.size() < cap) {
+    buf_cx.resize(3 * cap);
+    buf_cvol.resize(cap);
+    buf_cR.resize(cap);
+    buf_cE.resize(cap);
+    buf_cidx.resize(cap);
+  }
+  double *px = buf_cx.data(), *pv = buf_cvol.data(), *pr = buf_cR.data(), *pe = buf_cE.data();
+  int *pi = buf_cidx.data();
+  const double *xx = atom->x[0];
+  const double *xi = atom->x[i];
+  const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
+  // locals, not the members: those are reloaded after every store
+  const double c2 = pass.cut2, rc2 = pass.rc2;
+  const int bit = groupbit;
+  const bool d3 = (pass.dim == 3);
+  const int *mask = atom->mask;
+  px[0] = px[1] = px[2] = 0.0;
+  pi[0] = i;
+  int m = 1, nzero = 0;
+  for (int jj = 0; jj < jnum; jj++) {
+    const int j = jlist[jj] & NEIGHMASK;
+    const double *xj = xx + 3 * static_cast<size_t>(j);
+    const double dx = xj[0] - xi0, dy = xj[1] - xi1;
+    const double dz = d3 ? xj[2] - xi2 : 0.0;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    px[3 * m] = dx;
+    px[3 * m + 1] = dy;
+    px[3 * m + 2] = dz;
+    pi[m] = j;
+    const int in = static_cast<int>((mask[j] & bit) != 0) & static_cast<int>(r2 < c2);
+    nzero += in & static_cast<int>(r2 == 0.0);
+    m += in;
+    if (rec) {
+      cj[mc] = j;
+      mc += static_cast<int>(r2 < rc2);
+    }
+  }
+  if (rec) comp_off[i + 1] = comp_off[i] + mc;
+  const double *vfrac = atom->vfrac, *radius = atom->radius, *ext = buf_ext.data();
+  double e = 0.0;
+  for (int c = 0; c < m; c++) {
+    const int j = pi[c];
+    pv[c] = vfrac[j];
+    pr[c] = radius[j];
+    pe[c] = ext[j];
+    e = MAX(e, ext[j]);
+  }
+  if (nzero)
+    for (int c = 1; c < m; c++)
+      if (px[3 * c] * px[3 * c] + px[3 * c + 1] * px[3 * c + 1] + px[3 * c + 2] * px[3 * c + 2] ==
+          0.0)
+        error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", atom->tag[i],
+                   atom->tag[pi[c]]);
+  if (pass.metric) {
+    std::vector<double> &cG = buf_cG;
+    const std::vector<double> &Gall = buf_G;
+    if (cG.size() < 9 * static_cast<size_t>(m)) cG.resize(9 * static_cast<size_t>(m));
+    for (int c = 0; c < m; c++)
+      for (int q = 0; q < 9; q++) cG[9 * c + q] = Gall[9 * static_cast<size_t>(pi[c]) + q];
+  }
+  emax = e;
+  return m;
+}
+
+/* ----------------------------------------------------------------------
+   the first n candidates in buf_c* as MLS nodes (relative to the atom)
+------------------------------------------------------------------------- */
+
+GSPH::MLSNodes FixGSPHReference::candidate_nodes(int n) const
+{
+  return GSPH::MLSNodes{
+      n, reinterpret_cast<const double(*)[3]>(buf_cx.data()), buf_cvol.data(), buf_cR.data(),
+      pass.metric ? reinterpret_cast<const double(*)[9]>(buf_cG.data()) : nullptr};
+}
+
+/* ----------------------------------------------------------------------
+   SCNI gradients of atom i from its n candidates (rjmax: their largest extent) into buf_B:
+   returns the MLS status, the candidates kept (n, nodes) and the cell volume (wi)
+------------------------------------------------------------------------- */
+
+int FixGSPHReference::scni_atom(int i, int &n, double rjmax, GSPH::MLSNodes &nodes, double &wi)
+{
+  const double cmax = scni_cell(i, n, rjmax);
+  n = faces_reach_filter(n, cmax);
+  nodes.n = n;
+  int status = GSPH::scni_gradients(pass.dim, buf_cell, nodes, atom->radius[i],
+                                    reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
+  wi = buf_cell.volume;
+  if (status == GSPH::MLS_TOO_FEW || status == GSPH::MLS_ILL_CONDITIONED)
+    status = nodal_fallback(i, n, nodes);
+  return status;
+}
+
+/* ----------------------------------------------------------------------
+   smoothing cell of atom i (buf_cell) among its n candidates; returns the largest distance
+   of a face centroid from the atom, checked to keep every node covering one a candidate
+------------------------------------------------------------------------- */
+
+double FixGSPHReference::scni_cell(int i, int n, double rjmax)
+{
+  const int dim = pass.dim;
+  const tagint *tag = atom->tag;
+  // surface cells are bounded by the deformed initial cell F_acc (cube of the initial
+  // spacing), which is exact on a lattice and follows the material afterwards
+  const double *Fa = facc[i];
+  const double detF = GSPH::det3(Fa);
+  const double s0 = std::pow(atom->vfrac[i] / detF, 1.0 / dim);
+  double Finv[9];
+  GSPH::inv3(Fa, Finv);
+  GSPH::VoronoiCell &cell = buf_cell;
+  const int status = GSPH::voronoi_cell_deformed(
+      dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
+      cell, *work);
+  if (status != 0)
+    error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
+               status);
+  // every node whose kernel covers a face centroid must be among the candidates
+  double cmax = 0.0;
+  for (const auto &f : cell.faces)
+    cmax = MAX(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
+  if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
+    error->one(FLERR,
+               "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
+               "its quadrature points need neighbours beyond the search radius {}: raise "
+               "fix gsph/reference search (and pair_style gsph cutfactor)",
+               tag[i], cmax, rjmax, cutlist);
+  return cmax;
+}
+
+/* ----------------------------------------------------------------------
+   keep only the candidates whose kernel can reach a face centroid (within cmax): the MLS
+   sums at every face then run over tens of nodes instead of the whole search sphere.
+   Returns how many of the n are kept, compacted to the front of buf_c*
+------------------------------------------------------------------------- */
+
+int FixGSPHReference::faces_reach_filter(int n, double cmax)
+{
+  // Every candidate is copied down and kept by advancing the count (kept at random: a
+  // branch here mispredicts)
+  std::vector<double> &cx = buf_cx, &cvol = buf_cvol, &cR = buf_cR, &cE = buf_cE, &cG = buf_cG;
+  std::vector<int> &cidx = buf_cidx;
+  const bool metric = pass.metric;
+  int m = 0;
+  for (int c = 0; c < n; c++) {
+    const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
+    const double v = cvol[c], r = cR[c], e = cE[c];
+    const int j = cidx[c];
+    const double lim = cmax + e;
+    cx[3 * m] = p0;
+    cx[3 * m + 1] = p1;
+    cx[3 * m + 2] = p2;
+    cvol[m] = v;
+    cR[m] = r;
+    cE[m] = e;
+    cidx[m] = j;
+    if (metric)
+      for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
+    m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
+  }
+  return m;
+}
+
+/* ----------------------------------------------------------------------
+   a face centroid of a badly distorted surface cell cannot be fitted: atom i takes the MLS
+   gradient at its own position (still linearly exact), with the supports of its candidates
+   widened for this one fit if even that is degenerate (all candidates again, not only those
+   that reach the faces); counted and logged. Returns the status, the candidates (n, nodes)
+------------------------------------------------------------------------- */
+
+int FixGSPHReference::nodal_fallback(int i, int &n, GSPH::MLSNodes &nodes)
+{
+  double rjmax = 0.0;
+  n = gather_candidates(i, rjmax, false);
+  nodes = candidate_nodes(n);
+  buf_B.assign(3 * static_cast<size_t>(n), 0.0);
+  int status = 0;
+  for (int widen = 0; widen < 4; widen++) {
+    status = GSPH::nodal_gradients(pass.dim, ORIGIN, nodes, atom->radius[i] * (1 << widen),
+                                   reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
+    if (status == GSPH::MLS_OK) break;
+    for (int c = 0; c < n; c++) buf_cR[c] = MIN(2.0 * buf_cR[c], cutlist);
+  }
+  if (status == GSPH::MLS_OK) nfallback_local++;
+  return status;
+}
+
+/* ----------------------------------------------------------------------
+   error out on a failed gradient of atom i (n candidates)
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::check_mls_status(int i, int status, int n)
+{
+  const tagint *tag = atom->tag;
+  if (status == GSPH::MLS_TOO_FEW)
+    error->one(FLERR,
+               "Fix gsph/reference: atom {} has too few neighbours ({}) for linear MLS shape "
+               "functions at its quadrature points: increase the support radius",
+               tag[i], n - 1);
+  if (status == GSPH::MLS_ILL_CONDITIONED)
+    error->one(FLERR,
+               "Fix gsph/reference: MLS moment matrix near atom {} is ill-conditioned (rcond < "
+               "{}): neighbours are (nearly) collinear/coplanar; increase the support radius",
+               tag[i], rcond_min);
+  if (status != 0)
+    error->one(FLERR, "Fix gsph/reference: shape functions of atom {} failed (code {})", tag[i],
+               status);
+}
+
+/* ----------------------------------------------------------------------
+   shape values N_J(X_I) of the n candidates of atom i (buf_N), for the stabilization
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::shape_values(int i, const GSPH::MLSNodes &nodes, int n)
+{
+  buf_N.assign(n, 0.0);
+  double rc = 0.0;
+  const int st = GSPH::mls_shape(pass.dim, ORIGIN, nodes, atom->radius[i], buf_N.data(), nullptr,
+                                 &rc, rcond_min);
+  if (st != GSPH::MLS_OK)
+    error->one(FLERR, "Fix gsph/reference: MLS shape functions at atom {} failed (code {})",
+               atom->tag[i], st);
+}
+
+/* ----------------------------------------------------------------------
+   the kept candidates of atom i with a nonzero gradient or shape value become its partners:
+   the first maxpartner (as at the start of the build) into its rows, the rest into buf_p*
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::store_partners(int i, int n)
+{
+  const int mp_old = pass.mp_old;
+  const tagint *tag = atom->tag;
+  const std::vector<double> &B = buf_B, &Nbuf = buf_N;
+  const std::vector<char> &keep = buf_keep;
+  const std::vector<int> &cidx = buf_cidx;
+  std::vector<int> &pj = buf_pj, &ovrow = buf_ovrow;
+  std::vector<double> &pb = buf_pb, &pn = buf_pn;
+  int np = 0;
+  // rows in locals: the member pointers would be reloaded after every store
+  tagint *prow = partner[i];
+  int *irow = pindex[i];
+  double *brow = bgrad[i];
+  double *nrow = store_shape ? nshape[i] : nullptr;
+  for (int c = 0; c < n; c++) {
+    const double *b = &B[3 * c];
+    const double nv = store_shape ? Nbuf[c] : 0.0;
+    if (!keep[c]) continue;
+    if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0 && nv == 0.0) continue;
+    const int j = cidx[c];
+    if (np < mp_old) {
+      prow[np] = tag[j];
+      irow[np] = j;
+      double *bg = brow + 3 * np;
+      bg[0] = b[0];
+      bg[1] = b[1];
+      bg[2] = b[2];
+      if (nrow) nrow[np] = nv;
+    } else {
+      if (np == mp_old) {
+        ovrow.push_back(i);
+        ovrow.push_back(static_cast<int>(pj.size()));
+      }
+      pj.push_back(j);
+      pb.insert(pb.end(), b, b + 3);
+      if (store_shape) pn.push_back(nv);
+    }
+    np++;
+  }
+  npartner[i] = np;
+  pass.maxlocal = MAX(pass.maxlocal, np);
+}
+
+/* ----------------------------------------------------------------------
+   cells vs particle volumes: below 1 the particles crowd closer than their volumes allow
+   (compaction that F does not see); pair_style gsph weight decides which one carries stress
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::update_cell_ratio()
+{
+  const double *vfrac = atom->vfrac;
+  const int *mask = atom->mask;
   double vs[2] = {0.0, 0.0}, vs_all[2];
-  for (int i = 0; i < nlocal; i++)
+  for (int i = 0; i < atom->nlocal; i++)
     if ((mask[i] & groupbit) && npartner[i] > 0) {
       vs[0] += wvol[i];
       vs[1] += vfrac[i];
     }
   MPI_Allreduce(vs, vs_all, 2, MPI_DOUBLE, MPI_SUM, world);
   cell_ratio = vs_all[1] > 0.0 ? vs_all[0] / vs_all[1] : 1.0;
+}
 
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::log_fallbacks()
+{
   bigint nfb = nfallback_local, nfb_all = 0;
   MPI_Allreduce(&nfb, &nfb_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   nfallback_local = 0;
@@ -666,8 +755,20 @@ void FixGSPHReference::build()
                      "(SCNI quadrature points of distorted surface cells not fittable)\n",
                      nfb_all, update->ntimestep);
   }
+}
+
+/* ----------------------------------------------------------------------
+   grow the rows to the most partners of any atom and move the waiting ones in
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::flush_overflow()
+{
+  const int mp_old = pass.mp_old;
+  const tagint *tag = atom->tag;
+  const std::vector<int> &pj = buf_pj, &ovrow = buf_ovrow;
+  const std::vector<double> &pb = buf_pb, &pn = buf_pn;
   int maxall = 0;
-  MPI_Allreduce(&maxlocal, &maxall, 1, MPI_INT, MPI_MAX, world);
+  MPI_Allreduce(&pass.maxlocal, &maxall, 1, MPI_INT, MPI_MAX, world);
   // grow_partners keeps the first min(npartner, mp_old) entries of every row
   if (maxall > maxpartner) grow_partners(maxall);
   for (size_t r = 0; r < ovrow.size(); r += 2) {
@@ -681,7 +782,18 @@ void FixGSPHReference::build()
       if (store_shape) nshape[i][k] = pn[q];
     }
   }
+}
 
+/* ----------------------------------------------------------------------
+   the current positions become the reference (x0)
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::set_reference_positions()
+{
+  double **x = atom->x;
+  double **x0 = atom->x0;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
@@ -689,16 +801,6 @@ void FixGSPHReference::build()
   for (int i = nlocal; i < nlocal + atom->nghost; i++)
     if (mask[i] & groupbit)
       for (int c = 0; c < 3; c++) x0[i][c] = x[i][c];
-
-  if (record) {
-    comp_stamp = neighbor->ncalls;
-    comp_nall = nall;
-  }
-  built = 1;
-  last_reset = update->ntimestep;
-  maxdev = 0.0;
-  nresets++;
-  reset_time += platform::walltime() - t0;
 }
 
 /* ----------------------------------------------------------------------

@@ -14,12 +14,10 @@ FixStyle(gsph/reference,FixGSPHReference);
 
 #include "fix.h"
 
+#include "gsph_smoothing.h"
+
 #include <memory>
 #include <vector>
-
-namespace GSPH {
-struct SmoothingWork;
-}
 
 namespace LAMMPS_NS {
 
@@ -97,6 +95,23 @@ class FixGSPHReference : public Fix {
   GSPH::SmoothingWork *work;
   std::vector<double> buf_B, buf_pb, buf_pn, buf_ext, buf_G;
   std::vector<int> buf_pj, buf_ovrow;
+  // candidates of the atom being built: relative positions, volumes, radii, extents, metrics,
+  // local indices, shape values, kept flags; and its smoothing cell
+  std::vector<double> buf_cx, buf_cvol, buf_cR, buf_cE, buf_cG, buf_N;
+  std::vector<int> buf_cidx;
+  std::vector<char> buf_keep;
+  GSPH::VoronoiCell buf_cell;
+  // settings of the build in progress (build, candidate_list)
+  struct BuildPass {
+    int dim = 3;
+    bool metric = false;      // support metric: buf_G holds G per local + ghost atom
+    bool use_comp = false;    // candidates from the compact list, not the neighbor list
+    bool record = false;      // this build records the compact list
+    double cut2 = 0.0;        // squared search radius
+    double rc2 = 0.0;         // squared compact-list radius (search + skin)
+    int mp_old = 0;           // maxpartner when the build started (row width)
+    int maxlocal = 0;         // most partners of a local atom
+  } pass;
   std::unique_ptr<int[]> comp_j;    // list entries within search + skin, per atom
   std::vector<int> comp_off;
   size_t comp_cap = 0;
@@ -105,6 +120,23 @@ class FixGSPHReference : public Fix {
 
   void reset_reference();
   void build();
+  void check_atoms();
+  void support_extents(int);
+  void candidate_list(int);
+  void build_atom(int);
+  int gather_candidates(int, double &, bool);
+  GSPH::MLSNodes candidate_nodes(int) const;
+  int scni_atom(int, int &, double, GSPH::MLSNodes &, double &);
+  double scni_cell(int, int, double);
+  int faces_reach_filter(int, double);
+  int nodal_fallback(int, int &, GSPH::MLSNodes &);
+  void check_mls_status(int, int, int);
+  void shape_values(int, const GSPH::MLSNodes &, int);
+  void store_partners(int, int);
+  void update_cell_ratio();
+  void log_fallbacks();
+  void flush_overflow();
+  void set_reference_positions();
   void resolve();
   void grow_partners(int);
 };
