@@ -374,9 +374,9 @@ void FixGSPHReference::candidate_list(int nall)
 {
   // The occasional list reaches search + skin (or further: without pair gsph's floor request
   // LAMMPS gives it the pair cutoff + skin, ~3x the atoms). Taken at a reneighboring step, the
-  // entries within search + skin are kept per atom; every atom stays within skin/2 of that position until
-  // the next reneighboring when that is checked every step, so later resets before it scan
-  // only those: the same candidates in the same order.
+  // entries within search + skin are kept per atom; every atom stays within skin/2 of that
+  // position until the next reneighboring when that is checked every step, so later resets
+  // before it scan only those: the same candidates in the same order.
   const bool steady = neighbor->dist_check && neighbor->every == 1 && neighbor->delay == 0;
   pass.use_comp = steady && comp_stamp == neighbor->ncalls && comp_nall == nall;
   pass.record = steady && !pass.use_comp && update->ntimestep == neighbor->lastcall;

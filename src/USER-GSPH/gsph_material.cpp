@@ -443,7 +443,7 @@ namespace {
                double *eps_p, double *eps_p_rate, double *temperature, double (*sigma)[6],
                double *psi, double *dwp) const override
     {
-      const double K = K_, G = G_, threeG = 3.0 * G_;
+      const double K = K_, G = G_;
       int bad = -1;
       for (int k = 0; k < n; ++k) {
         const Mat3 Fn = load_F(F_new[k]);
@@ -474,37 +474,32 @@ namespace {
           eps_p_rate[k] = 0.0;
           continue;
         }
+        double *Tk = Law::kUsesT ? &temperature[k] : nullptr;
+        double *psik = psi ? &psi[k] : nullptr, *dwpk = dwp ? &dwp[k] : nullptr;
         if (series) {
-          update_series(bm, dt, hk, eps_p[k], eps_p_rate[k],
-                        Law::kUsesT ? &temperature[k] : nullptr, sigma[k], psi ? &psi[k] : nullptr,
-                        dwp ? &dwp[k] : nullptr);
+          // the same update in matrix form: E = log(be)/2, be = exp(2 E)
+          const Mat3 E = 0.5 * log1p_series(bm);
+          const double theta = E.trace();
+          Mat3 dev = E - (theta / 3.0) * Mat3::Identity();
+          if (radial_return(theta, dev, dt, eps_p[k], eps_p_rate[k], Tk, psik, dwpk))
+            store_sym(expm1_series(2.0 * dev + (2.0 * theta / 3.0) * Mat3::Identity()), hk);
+          else
+            store_sym(bm, hk);
+          const double invJ = std::exp(-theta);
+          store_sym((K * theta * Mat3::Identity() + 2.0 * G * dev) * invJ, sigma[k]);
           continue;
         }
         // principal logarithmic elastic strains, volumetric/deviatoric split
         Vec3 e(0.5 * std::log1p(mu(0)), 0.5 * std::log1p(mu(1)), 0.5 * std::log1p(mu(2)));
         const double theta = e.sum();
         Vec3 dev = e.array() - theta / 3.0;
-        const double q_tr = kSqrt6 * G * dev.norm();    // sqrt(3/2) |2G dev|
-
-        const double T_n = Law::kUsesT ? temperature[k] : 0.0;
-        double dep = 0.0, T_new = T_n;
-        double q = q_tr;
-        if (law_.return_map(q_tr, eps_p[k], T_n, threeG, dt, dep, T_new)) {
-          // radial return: the deviator shrinks along its own direction
-          const double factor = 1.0 - threeG * dep / q_tr;
-          dev *= factor;
-          q = q_tr * factor;
-          eps_p[k] += dep;
+        if (radial_return(theta, dev, dt, eps_p[k], eps_p_rate[k], Tk, psik, dwpk)) {
           const Vec3 ee = dev.array() + theta / 3.0;
           const Vec3 w(std::expm1(2.0 * ee(0)), std::expm1(2.0 * ee(1)), std::expm1(2.0 * ee(2)));
           store_spectral(V, w, hk);    // be = exp(2 ee) in the trial eigenbasis
         } else {
           store_sym(bm, hk);
         }
-        eps_p_rate[k] = dt > 0.0 ? dep / dt : 0.0;
-        if (Law::kUsesT) temperature[k] = T_new;
-        if (dwp) dwp[k] = q * dep;    // backward Euler: sigma_y(n+1) dep
-        if (psi) psi[k] = 0.5 * K * theta * theta + G * dev.squaredNorm();
 
         // Hencky: principal Kirchhoff stress K theta + 2G dev; Cauchy = tau / J, J = e^theta
         const double invJ = std::exp(-theta);
@@ -518,34 +513,31 @@ namespace {
     double K_, G_;
     Law law_;
 
-    // the same update in matrix form (small elastic strains): E = log(be)/2, radial return of
-    // its deviator, be = exp(2 E), Kirchhoff stress K tr(E) I + 2G dev(E)
-    void update_series(const Mat3 &bm, double dt, double *hk, double &eps_p, double &eps_p_rate,
-                       double *temperature, double *sigma, double *psi, double *dwp) const
+    // Radial return of the logarithmic elastic deviator, given as principal values (Vec3) or
+    // as a matrix (series path): the scalar law is the same for both. Updates eps_p, its rate,
+    // the temperature (if the law uses it), energy density and plastic work; true if plastic.
+    template <class Dev>
+    bool radial_return(double theta, Dev &dev, double dt, double &eps_p, double &eps_p_rate,
+                       double *temperature, double *psi, double *dwp) const
     {
-      const double K = K_, G = G_, threeG = 3.0 * G_;
-      const Mat3 E = 0.5 * log1p_series(bm);
-      const double theta = E.trace();
-      Mat3 dev = E - (theta / 3.0) * Mat3::Identity();
-      const double q_tr = kSqrt6 * G * dev.norm();
+      const double G = G_, threeG = 3.0 * G_;
+      const double q_tr = kSqrt6 * G * dev.norm();    // sqrt(3/2) |2G dev|
       const double T_n = temperature ? *temperature : 0.0;
       double dep = 0.0, T_new = T_n;
       double q = q_tr;
-      if (law_.return_map(q_tr, eps_p, T_n, threeG, dt, dep, T_new)) {
+      const bool plastic = law_.return_map(q_tr, eps_p, T_n, threeG, dt, dep, T_new);
+      if (plastic) {
+        // the deviator shrinks along its own direction
         const double factor = 1.0 - threeG * dep / q_tr;
         dev *= factor;
         q = q_tr * factor;
         eps_p += dep;
-        store_sym(expm1_series(2.0 * dev + (2.0 * theta / 3.0) * Mat3::Identity()), hk);
-      } else {
-        store_sym(bm, hk);
       }
       eps_p_rate = dt > 0.0 ? dep / dt : 0.0;
       if (temperature) *temperature = T_new;
-      if (dwp) *dwp = q * dep;
-      if (psi) *psi = 0.5 * K * theta * theta + G * dev.squaredNorm();
-      const double invJ = std::exp(-theta);
-      store_sym((K * theta * Mat3::Identity() + 2.0 * G * dev) * invJ, sigma);
+      if (dwp) *dwp = q * dep;    // backward Euler: sigma_y(n+1) dep
+      if (psi) *psi = 0.5 * K_ * theta * theta + G * dev.squaredNorm();
+      return plastic;
     }
   };
 

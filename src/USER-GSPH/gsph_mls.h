@@ -44,8 +44,9 @@ void mls_screen_copy(MLSNodes &nodes, double *xs, double *rr);
 //   of M (dN[j][2] = 0 in 2D).
 // Returns an MLSStatus. On failure N (and dN) are zeroed. *rcond (if non-null) receives the
 // reciprocal 1-norm condition number 1/(|M|_1 |M^-1|_1) of M in the scaled basis (0 when
-// fewer than dim+1 nodes cover p or M is not positive definite). MLS_ILL_CONDITIONED when rcond < rcond_min (or M is not
-// positive definite, e.g. collinear nodes in 2D, coplanar nodes in 3D).
+// fewer than dim+1 nodes cover p or M is not positive definite). MLS_ILL_CONDITIONED when
+// rcond < rcond_min (or M is not positive definite, e.g. collinear nodes in 2D, coplanar
+// nodes in 3D).
 // No heap allocation.
 int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
               double (*dN)[3], double *rcond = nullptr, double rcond_min = 1e-10);

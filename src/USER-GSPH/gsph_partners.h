@@ -60,25 +60,28 @@ void scatter(int np, const int *jp, const double *b, const double *nsh, double *
   }
 }
 
+template <int DIM>
+void gather_dim(bool visc, bool stab, int i, int np, const int *jp, const double *b,
+                const double *nsh, const double *xx, const double *vv, double *F, double *Fd,
+                double *dn)
+{
+  if (visc)
+    stab ? gather<DIM, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+         : gather<DIM, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+  else
+    stab ? gather<DIM, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
+         : gather<DIM, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+}
+
+// the loop compiled for this dimension and these effects
 inline void gather_any(int dim, bool visc, bool stab, int i, int np, const int *jp, const double *b,
                        const double *nsh, const double *xx, const double *vv, double *F, double *Fd,
                        double *dn)
 {
-  if (dim == 3) {
-    if (visc)
-      stab ? gather<3, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<3, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-    else
-      stab ? gather<3, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<3, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-  } else {
-    if (visc)
-      stab ? gather<2, true, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<2, true, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-    else
-      stab ? gather<2, false, true>(i, np, jp, b, nsh, xx, vv, F, Fd, dn)
-           : gather<2, false, false>(i, np, jp, b, nsh, xx, vv, F, Fd, dn);
-  }
+  if (dim == 3)
+    gather_dim<3>(visc, stab, i, np, jp, b, nsh, xx, vv, F, Fd, dn);
+  else
+    gather_dim<2>(visc, stab, i, np, jp, b, nsh, xx, vv, F, Fd, dn);
 }
 
 inline void scatter_any(int dim, bool stab, int np, const int *jp, const double *b,

@@ -157,7 +157,8 @@ void PairGSPH::compute(int eflag, int vflag)
       const double *da = ref->dacc[i];
       for (int a = 0; a < 3; a++) d[a] = da[a] - dn[a];
       const double vol = vfrac[i];
-      const double l2 = (dim == 3) ? std::cbrt(vol) * std::cbrt(vol) : vol;
+      const double l = (dim == 3) ? std::cbrt(vol) : 1.0;
+      const double l2 = (dim == 3) ? l * l : vol;
       kk = stab * mat->modulus * w / l2;
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
       if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -196,18 +197,15 @@ void PairGSPH::compute(int eflag, int vflag)
 void PairGSPH::prefetch_rows(int i, int np, bool shape) const
 {
 #if defined(__GNUC__)
-  constexpr int LINE = 64;
-  const char *b = reinterpret_cast<const char *>(ref->bgrad[i]);
-  for (int off = 0; off < 3 * np * static_cast<int>(sizeof(double)); off += LINE)
-    __builtin_prefetch(b + off);
-  const char *p = reinterpret_cast<const char *>(ref->pindex[i]);
-  for (int off = 0; off < np * static_cast<int>(sizeof(int)); off += LINE)
-    __builtin_prefetch(p + off);
-  if (shape) {
-    const char *n = reinterpret_cast<const char *>(ref->nshape[i]);
-    for (int off = 0; off < np * static_cast<int>(sizeof(double)); off += LINE)
-      __builtin_prefetch(n + off);
-  }
+  auto fetch = [](const void *row, size_t bytes) {
+    constexpr size_t LINE = 64;
+    const char *p = static_cast<const char *>(row);
+    for (size_t off = 0; off < bytes; off += LINE) __builtin_prefetch(p + off);
+  };
+  const size_t n = np;
+  fetch(ref->bgrad[i], 3 * n * sizeof(double));
+  fetch(ref->pindex[i], n * sizeof(int));
+  if (shape) fetch(ref->nshape[i], n * sizeof(double));
 #else
   (void) i;
   (void) np;
