@@ -27,20 +27,23 @@ def homogeneous_force(strain):
     overestimates the force (5 % at 0.3, 35 % at 0.7)."""
     mu = E / (2 * (1 + NU))
     lam_l = E * NU / ((1 + NU) * (1 - 2 * NU))
+    def tau(lam_i, a, stretch):    # principal Kirchhoff stress for stretch lam_i, J = a stretch
+        return mu * (lam_i * lam_i - 1) + lam_l * np.log(a * stretch)
+
     out = []
     for s in np.atleast_1d(np.asarray(strain, dtype=float)):
         stretch = 1.0 - s
         lo, hi = 1.0, 2.0
-        while mu * (hi * hi - 1) + lam_l * np.log(hi * stretch) < 0.0:
+        while tau(hi, hi, stretch) < 0.0:
             hi *= 2.0
-        for _ in range(100):    # bisection: the residual increases with a
+        for _ in range(100):    # bisection: tau_xx increases with a
             mid = 0.5 * (lo + hi)
-            if mu * (mid * mid - 1) + lam_l * np.log(mid * stretch) < 0.0:
+            if tau(mid, mid, stretch) < 0.0:
                 lo = mid
             else:
                 hi = mid
         a = 0.5 * (lo + hi)
-        out.append(abs(mu * (stretch ** 2 - 1) + lam_l * np.log(a * stretch)) * L / stretch)
+        out.append(abs(tau(stretch, a, stretch)) * L / stretch)
     return np.array(out) if np.ndim(strain) else float(out[0])
 
 

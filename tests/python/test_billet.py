@@ -10,11 +10,12 @@ import pytest
 
 from conftest import ROOT, mpirun_env
 
+sys.path.insert(0, str(ROOT / "python"))
+from gsph.billet import E, NU, L, homogeneous_force  # noqa: E402
+
 
 def test_frictionless_billet_force_matches_exact_solution(tmp_path):
     pytest.importorskip("lammps")
-    sys.path.insert(0, str(ROOT / "python"))
-    from gsph.billet import homogeneous_force
     out = tmp_path / "billet"
     subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "coarse",
                     "--platen", "symmetric", "--out", str(out)], check=True, cwd=ROOT,
@@ -33,8 +34,6 @@ def test_exact_solution_limits():
     """Small strains: plane-strain uniaxial stress, force = E/(1-nu^2) strain L; large strains:
     the compressible model loses volume (J = a l < 1), so it is softer than the incompressible
     form mu |l - l^-3| L."""
-    sys.path.insert(0, str(ROOT / "python"))
-    from gsph.billet import E, NU, L, homogeneous_force
     e = 1e-5
     assert homogeneous_force(e) == pytest.approx(E / (1 - NU ** 2) * e * L, rel=1e-3)
     mu = E / (2 * (1 + NU))
