@@ -342,6 +342,19 @@ namespace {
     return false;
   }
 
+  // The cell in a first bound (box, metric G1); if it touches it (free surface), the whole
+  // cell again in the second one
+  int two_pass(int dim, const double xi[3], int n, const double (*xj)[3], double b1,
+               const double *G1, double b2, const double *G2, VoronoiCell &cell,
+               SmoothingWork &work, bool *surface)
+  {
+    if (surface) *surface = false;
+    const int st = voronoi_cell(dim, xi, n, xj, b1, cell, work, G1);
+    if (st != VORO_OK || !touches_bound(cell)) return st;
+    if (surface) *surface = true;
+    return voronoi_cell(dim, xi, n, xj, b2, cell, work, G2);
+  }
+
   // The plain two-pass construction: the box cut by the loose parallelepiped, then (free
   // surface) the whole cell again with the tight one. Robust; voronoi_cell_deformed falls
   // back to it.
@@ -354,12 +367,7 @@ namespace {
       Gt[k] = Finv[k] / half;
       Gl[k] = 0.5 * Gt[k];
     }
-    if (surface) *surface = false;
-    int st = voronoi_cell(dim, xi, n, xj, box, cell, work, Gl);
-    if (st != VORO_OK) return st;
-    if (!touches_bound(cell)) return VORO_OK;
-    if (surface) *surface = true;
-    return voronoi_cell(dim, xi, n, xj, box, cell, work, Gt);
+    return two_pass(dim, xi, n, xj, box, Gl, box, Gt, cell, work, surface);
   }
 
   int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
@@ -443,12 +451,8 @@ int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)
                           double bound_interior, double bound_surface, VoronoiCell &cell,
                           SmoothingWork &work, bool *surface)
 {
-  if (surface) *surface = false;
-  const int st = voronoi_cell(dim, xi, n, xj, bound_interior, cell, work);
-  if (st != VORO_OK) return st;
-  if (!touches_bound(cell)) return VORO_OK;
-  if (surface) *surface = true;
-  return voronoi_cell(dim, xi, n, xj, bound_surface, cell, work);
+  return two_pass(dim, xi, n, xj, bound_interior, nullptr, bound_surface, nullptr, cell, work,
+                  surface);
 }
 
 /* ---------------------------------------------------------------------- */
