@@ -21,3 +21,7 @@ done
 for v in total eulerian nodal updated-unstab total-unstab eulerian-unstab nodal-unstab tlsph ulsph; do
   "$PY" -m gsph run billet --resolution coarse --variant "$v" --out "$OUT/$v-structured-coarse" || true
 done
+# frictionless billet: free-edge deviation against the surface bifurcation strain
+R="$OUT"
+"$PY" -m gsph.plots billet-edge "$R"/symmetric-structured-{coarse,medium,fine} \
+  "$R"/symmetric-unstructured-{coarse,medium,fine} --out "$ROOT/examples/billet/billet_surface_mode.png"

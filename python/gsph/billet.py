@@ -17,6 +17,26 @@ RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
 STABILIZE = 0.3
 
 
+def _lames(nu=NU):
+    return E / (2 * (1 + nu)), E * nu / ((1 + nu) * (1 - 2 * nu))
+
+
+def _lateral_stretch(stretch, nu=NU):
+    """Lateral stretch a of the frictionless homogeneous state F = diag(a, stretch, 1): the root
+    of tau_xx = mu (a^2 - 1) + lambda ln(a stretch) = 0 (increasing in a), by bisection."""
+    mu, lam = _lames(nu)
+    lo, hi = 1.0, 2.0
+    while mu * (hi * hi - 1) + lam * np.log(hi * stretch) < 0.0:
+        hi *= 2.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if mu * (mid * mid - 1) + lam * np.log(mid * stretch) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
 def homogeneous_force(strain):
     """Platen force per unit thickness of the frictionless billet, exact for the package's
     compressible neo-Hookean (tau = mu (b - I) + lambda ln J I) in homogeneous plane strain:
@@ -25,26 +45,72 @@ def homogeneous_force(strain):
     like ln J while mu (a^2 - 1) grows like 1/l^2, so the billet loses volume at large strains
     (J = 0.98 / 0.86 / 0.55 at 0.3 / 0.7 / 0.9) and the incompressible form mu |l - l^-3| L
     overestimates the force (5 % at 0.3, 35 % at 0.7)."""
-    mu = E / (2 * (1 + NU))
-    lam_l = E * NU / ((1 + NU) * (1 - 2 * NU))
-    def tau(lam_i, a, stretch):    # principal Kirchhoff stress for stretch lam_i, J = a stretch
-        return mu * (lam_i * lam_i - 1) + lam_l * np.log(a * stretch)
-
+    mu, lam = _lames()
     out = []
     for s in np.atleast_1d(np.asarray(strain, dtype=float)):
         stretch = 1.0 - s
-        lo, hi = 1.0, 2.0
-        while tau(hi, hi, stretch) < 0.0:
-            hi *= 2.0
-        for _ in range(100):    # bisection: tau_xx increases with a
-            mid = 0.5 * (lo + hi)
-            if tau(mid, mid, stretch) < 0.0:
-                lo = mid
-            else:
-                hi = mid
-        a = 0.5 * (lo + hi)
-        out.append(abs(tau(stretch, a, stretch)) * L / stretch)
+        a = _lateral_stretch(stretch)
+        out.append(abs(mu * (stretch * stretch - 1) + lam * np.log(a * stretch)) * L / stretch)
     return np.array(out) if np.ndim(strain) else float(out[0])
+
+
+def _surface_moduli(stretch, nu):
+    """In-plane instantaneous moduli A0[p, i, q, j] = J^-1 F_pa F_qb d2W/dF_ia dF_jb of the
+    homogeneous frictionless state (W = mu/2 (tr C - 3 - 2 ln J) + lambda/2 ln^2 J, whose
+    Kirchhoff stress is the package's neo-Hookean)."""
+    mu, lam = _lames(nu)
+    f = np.array([_lateral_stretch(stretch, nu), stretch])
+    J = f[0] * f[1]
+    A0 = np.zeros((2, 2, 2, 2))
+    for p in range(2):
+        for i in range(2):
+            for q in range(2):
+                for j in range(2):
+                    # d P_ip / d F_jq with F diagonal: F^-1_qi F^-1_pj and F^-1_pi F^-1_qj terms
+                    a = mu * (i == j) * (p == q)
+                    a += (mu - lam * np.log(J)) * (q == i) * (p == j) / (f[i] * f[j])
+                    a += lam * (p == i) * (q == j) / (f[i] * f[j])
+                    A0[p, i, q, j] = f[p] * f[q] * a / J
+    return A0
+
+
+def surface_mode_determinant(stretch, nu=NU):
+    """Bifurcation determinant of a surface mode u = U exp(ik(y + s x)) on the free lateral face
+    (normal x) of the homogeneous frictionless state at vertical stretch l = 1 - strain: the two
+    roots s of det(A0_1i1j s^2 + (A0_1i2j + A0_2i1j) s + A0_2i2j) = 0 that decay into the body,
+    and the traction matrix of their eigenvectors. Its zero is Biot's surface instability
+    (independent of the wavelength in a half-space). Returns the (imaginary, as the roots are
+    imaginary) determinant with the eigenvectors scaled to U_x = 1."""
+    A0 = _surface_moduli(stretch, nu)
+    K2, K0 = A0[0, :, 0, :], A0[1, :, 1, :]
+    K1 = A0[0, :, 1, :] + A0[1, :, 0, :]
+    Z, I = np.zeros((2, 2)), np.eye(2)
+    w, V = np.linalg.eig(np.linalg.solve(np.block([[I, Z], [Z, K2]]),
+                                         np.block([[Z, I], [-K0, -K1]])))
+    roots = sorted((r for r in range(4) if w[r].imag < 0.0), key=lambda r: -w[r].imag)
+    D = np.column_stack([(K2 * w[r] + A0[0, :, 1, :]) @ (V[:2, r] / V[0, r]) for r in roots])
+    return np.linalg.det(D).imag
+
+
+def surface_instability_strain(nu=NU):
+    """Average strain at which the frictionless (homogeneous) billet of the package's
+    compressible neo-Hookean becomes unstable: Biot's surface bifurcation of its free lateral
+    faces. 0.4563 in the incompressible limit (stretch 0.5437, Biot 1963); 0.457 at nu = 0.49.
+    Beyond it every short surface wave is critical: the straight free faces of a perfect billet
+    are an unstable equilibrium, and an imperfect one (unstructured particles) deforms out of
+    it. Found by scanning the stretch down from 0.95, then bisection."""
+    ls = np.linspace(0.95, 0.2, 151)
+    v = [surface_mode_determinant(l, nu) for l in ls]
+    k = next(k for k in range(len(ls) - 1) if np.sign(v[k]) != np.sign(v[k + 1]))
+    lo, hi, vlo = ls[k + 1], ls[k], v[k + 1]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        vm = surface_mode_determinant(mid, nu)
+        if np.sign(vm) == np.sign(vlo):
+            lo, vlo = mid, vm
+        else:
+            hi = mid
+    return 1.0 - 0.5 * (lo + hi)
 
 
 VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-unstab",
@@ -130,7 +196,13 @@ fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {walls}
 compute h all gsph/health {s_nn:.9g}
 {common}
-fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff"
+# free-edge mode: standard deviation of x over the initial left column (straight in the
+# homogeneous frictionless solution), in initial spacings; grows past the surface bifurcation
+group edge id 1:{n}
+variable xx atom x*x
+compute edge edge reduce ave x v_xx
+variable edge equal sqrt(abs(c_edge[2]-c_edge[1]*c_edge[1]))/{dx:.12g}
+fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 compute pJ all property/atom J
@@ -318,4 +390,6 @@ def summarize(names, table):
     out["stable"] = bool(not bad.any() and c["strain"][-1] >= 0.9)
     # force per unit thickness on the top platen (positive in compression)
     out["force_strain"] = [[float(s), float(abs(f))] for s, f in zip(c["strain"], c["force"])]
+    if "edge" in c:    # free-edge deviation from straight, in initial spacings (GSPH runs)
+        out["edge_deviation"] = [[float(s), float(e)] for s, e in zip(c["strain"], c["edge"])]
     return out

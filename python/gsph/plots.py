@@ -2,6 +2,8 @@
 
     python -m gsph.plots billet DIR1 DIR2 ... --out force.png     reaction force vs strain (Fig. 3)
     python -m gsph.plots billet-config DIR1 [DIR2 ...] --out cfg.png   shapes at 0.25/0.5/0.9 (Fig. 2)
+    python -m gsph.plots billet-edge DIR1 [DIR2 ...] --out edge.png   frictionless billet: free-edge
+                                                                   deviation vs strain, last shapes
     python -m gsph.plots taylor DIR1 [DIR2 ...] --out taylor.png  section y~0 coloured by eps_p,
                                                                    length and foot radius vs time
 
@@ -251,6 +253,65 @@ def plot_billet_config(dirs, out):
     plt.close(fig)
 
 
+def _short_stop(run):
+    """_stop_text without the LAMMPS error text (an inverted particle)."""
+    txt = _stop_text(run)
+    if "inverted" in txt:
+        txt = txt.split(":")[0] + ": a particle inverted"
+    return txt.replace("nearest neighbour", "nn").replace(" of the affine spacing", "")
+
+
+def plot_billet_edge(dirs, out):
+    """Frictionless billet: free-edge deviation from straight against strain, with the surface
+    bifurcation strain of the material (gsph.billet.surface_instability_strain), and each
+    run's last configuration."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    runs = [Run(d) for d in dirs]
+    ec = _billet.surface_instability_strain()
+    ncol = 3
+    nrow = (len(runs) + ncol - 1) // ncol
+    fig = plt.figure(figsize=(13, 5.0 + 2.2 * nrow))
+    gs = fig.add_gridspec(1 + nrow, ncol, height_ratios=[2.6] + [1.0] * nrow)
+    ax = fig.add_subplot(gs[0, :])
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, r in enumerate(runs):
+        t = r.table
+        if "edge" not in t or not t["edge"].size:
+            continue
+        ax.semilogy(t["strain"], np.maximum(t["edge"], 1e-4), color=colors[k % len(colors)],
+                    lw=1.3, label=f"{r.label} - {_short_stop(r)}")
+    ax.axvline(ec, color="k", ls="--", lw=1.2)
+    ax.text(ec + 0.005, 12.0, f"surface bifurcation of the\nhomogeneous state: {ec:.3f}",
+            fontsize=8)
+    ax.set_xlim(0, 0.85)
+    ax.set_ylim(1e-3, 30)
+    ax.set_xlabel("average strain")
+    ax.set_ylabel("free edge: std of x / initial spacing")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("Frictionless billet (symmetric model): deviation of the free edge from the "
+                 "straight edge of the homogeneous solution")
+    norm = matplotlib.colors.Normalize(0.5, 1.1)
+    for k, r in enumerate(runs):
+        frames = billet_frames(r)
+        if "last" not in frames:
+            continue
+        fr, e = frames["last"]
+        a2 = fig.add_subplot(gs[1 + k // ncol, k % ncol])
+        ms = max(0.6, 600.0 / max(1, r.summary.get("particles_per_billet", 400)))
+        a2.scatter(fr["x"], fr["y"], c=fr.get("J", np.ones_like(fr["x"])), s=ms,
+                   cmap="viridis", norm=norm, linewidths=0)
+        a2.set_aspect("equal")
+        a2.set_xticks([])
+        a2.set_yticks([])
+        a2.set_title(f"{r.label}: strain {e:.2f} (last frame; colour J 0.5-1.1)", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 # ---------------------------------------------------------------------------------------------
 # Taylor bar
 
@@ -337,12 +398,12 @@ def plot_taylor(dirs, out):
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m gsph.plots", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("kind", choices=["billet", "billet-config", "taylor"])
+    p.add_argument("kind", choices=["billet", "billet-config", "billet-edge", "taylor"])
     p.add_argument("dirs", nargs="+", help="run directories (python -m gsph run ... --out DIR)")
     p.add_argument("--out", required=True, help="image file (png, pdf, svg)")
     a = p.parse_args(argv)
     {"billet": plot_billet_force, "billet-config": plot_billet_config,
-     "taylor": plot_taylor}[a.kind](a.dirs, a.out)
+     "billet-edge": plot_billet_edge, "taylor": plot_taylor}[a.kind](a.dirs, a.out)
     print(a.out)
     return 0
 

@@ -11,7 +11,8 @@ import pytest
 from conftest import ROOT, mpirun_env
 
 sys.path.insert(0, str(ROOT / "python"))
-from gsph.billet import E, NU, L, homogeneous_force  # noqa: E402
+from gsph.billet import (E, NU, L, homogeneous_force, surface_instability_strain,  # noqa: E402
+                         surface_mode_determinant)
 
 
 def test_frictionless_billet_force_matches_exact_solution(tmp_path):
@@ -28,6 +29,11 @@ def test_frictionless_billet_force_matches_exact_solution(tmp_path):
         near = np.abs(fs[:, 0] - e) < 0.02
         ref = homogeneous_force(e)
         assert abs(fs[near, 1].mean() - ref) < 0.05 * ref, (e, fs[near, 1].mean(), ref)
+    # well before the surface bifurcation (0.457) the free edge stays straight: it only
+    # vibrates, by less than a third of a spacing (no spurious edge mode)
+    edge = np.array(s["edge_deviation"])
+    assert np.isfinite(edge[:, 1]).all()
+    assert edge[edge[:, 0] < 0.3, 1].max() < 0.3
 
 
 def test_exact_solution_limits():
@@ -40,3 +46,17 @@ def test_exact_solution_limits():
     for e in (0.3, 0.7):
         lam = 1 - e
         assert homogeneous_force(e) < mu * (lam ** -3 - lam) * L
+
+
+def test_surface_instability_matches_biot_in_the_incompressible_limit():
+    """The bifurcation of the free lateral faces, computed from the package's compressible
+    neo-Hookean moduli, must reach Biot's closed form for the incompressible neo-Hookean
+    half-space as nu -> 1/2: stretch l with l^2 the real root of x^3 + x^2 + 3 x - 1 = 0."""
+    x = np.roots([1.0, 1.0, 3.0, -1.0])
+    x = float(x[np.abs(x.imag) < 1e-12].real[0])
+    assert surface_instability_strain(0.4999999) == pytest.approx(1.0 - np.sqrt(x), abs=1e-5)
+    # the billet's nu = 0.49: still near the incompressible value; stable before, not after
+    ec = surface_instability_strain(NU)
+    assert 0.45 < ec < 0.47
+    assert np.sign(surface_mode_determinant(1.0 - 0.9 * ec)) != np.sign(
+        surface_mode_determinant(1.0 - 1.1 * ec))
