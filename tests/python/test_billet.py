@@ -60,3 +60,30 @@ def test_surface_instability_matches_biot_in_the_incompressible_limit():
     assert 0.45 < ec < 0.47
     assert np.sign(surface_mode_determinant(1.0 - 0.9 * ec)) != np.sign(
         surface_mode_determinant(1.0 - 1.1 * ec))
+
+
+def test_surface_moduli_are_the_derivatives_of_the_package_stress():
+    """The instantaneous moduli behind the bifurcation are J^-1 F F dP/dF of the package's
+    neo-Hookean, P = tau F^-T with tau = mu (b - I) + lambda ln J I (central differences),
+    at a state with a traction-free lateral face."""
+    from gsph.billet import _lames, _lateral_stretch, _surface_moduli
+    mu, lam = _lames(NU)
+
+    def nominal(F):
+        tau = mu * (F @ F.T - np.eye(3)) + lam * np.log(np.linalg.det(F)) * np.eye(3)
+        return tau @ np.linalg.inv(F).T
+
+    for stretch in (0.9, 0.6):
+        F = np.diag([_lateral_stretch(stretch), stretch, 1.0])
+        assert abs((nominal(F) @ F.T)[0, 0]) < 1e-12
+        A0 = _surface_moduli(stretch, NU)
+        h = 1e-6
+        for j in range(2):
+            for q in range(2):
+                dF = np.zeros((3, 3))
+                dF[j, q] = h
+                dP = (nominal(F + dF) - nominal(F - dF)) / (2 * h)
+                for p in range(2):
+                    for i in range(2):
+                        fd = F[p, p] * F[q, q] * dP[i, p] / np.linalg.det(F)
+                        assert fd == pytest.approx(A0[p, i, q, j], abs=1e-7)
