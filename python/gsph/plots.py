@@ -118,6 +118,11 @@ def billet_reference(strain, kind="neohookean"):
     return E / (1 - nu ** 2) * np.abs(np.log(lam)) * L * lam ** (-nu / (1 - nu))
 
 
+def _fe_reference():
+    path = Path(__file__).resolve().parents[2] / "examples" / "billet" / "fe_reference.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 def _stop_text(run):
     s = run.summary
     if s.get("stable"):
@@ -141,6 +146,14 @@ def plot_billet_force(dirs, out):
                 label="frictionless reference, neo-Hookean (exact, homogeneous)")
         ax.plot(e, billet_reference(e, "hypo"), color="0.5", lw=1.6, ls="--",
                 label="frictionless reference, hypoelastic linear (MACHDYN's law)")
+        fe = _fe_reference()
+        if fe is not None:
+            fs, fold = np.array(fe["force_strain"]), fe["fold_onto_platen_at"]
+            ok = fs[:, 0] <= fold
+            ax.plot(fs[ok, 0], fs[ok, 1], color="goldenrod", lw=4.0, ls="-", alpha=0.8, zorder=0,
+                    label="sticking reference: finite elements (tools/fe_billet.py)")
+            ax.plot(fs[~ok, 0], fs[~ok, 1], color="goldenrod", lw=2.0, ls=":", zorder=0,
+                    label=f"same beyond {fold:.2f}: no contact, side surface through the platen")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fmax = 0.0
     for k, r in enumerate(runs):

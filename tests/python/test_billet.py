@@ -87,3 +87,24 @@ def test_surface_moduli_are_the_derivatives_of_the_package_stress():
                     for i in range(2):
                         fd = F[p, p] * F[q, q] * dP[i, p] / np.linalg.det(F)
                         assert fd == pytest.approx(A0[p, i, q, j], abs=1e-7)
+
+
+def test_sticking_billet_force_against_finite_elements(tmp_path):
+    """Sticking platens: the platen force of the medium billet against the finite-element
+    reference (examples/billet/fe_reference.json, tools/fe_billet.py; 16 vs 8 elements per
+    quarter side differ by under 2 % here), up to 0.15, before the finite-element side
+    surface reaches the platen plane. Measured: 0 to +4 %; the wall reaction of the particle
+    run is noisy (a few %), hence 10 %."""
+    pytest.importorskip("lammps")
+    fe = json.loads((ROOT / "examples/billet/fe_reference.json").read_text())
+    ref = np.array(fe["force_strain"])
+    assert fe["fold_onto_platen_at"] > 0.15
+    out = tmp_path / "stick"
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "medium",
+                    "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
+                   capture_output=True, text=True, timeout=600)
+    fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
+    for e in (0.05, 0.1, 0.15):
+        got = fs[np.abs(fs[:, 0] - e) < 0.01, 1].mean()
+        want = np.interp(e, ref[:, 0], ref[:, 1])
+        assert abs(got - want) < 0.10 * want, (e, got, want)

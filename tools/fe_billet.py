@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""Finite-element reference for the billet with sticking platens (quasi-static, plane strain).
+
+The package's compressible neo-Hookean, W = mu/2 (tr C - 3 - 2 ln J) + lambda/2 ln^2 J (its
+Kirchhoff stress is tau = mu (b - I) + lambda ln J I), on a quarter of the billet (symmetry
+planes x = 0 and y = 0, sticking platen at y = L/2: u_x = 0, u_y prescribed), quadratic
+triangles (scikit-fem), full Newton with the exact tangent, strain steps that halve when Newton
+fails. The run ends where Newton can no longer be made to converge or an element inverts.
+There is no contact: from the strain where the side surface first reaches the platen plane
+beyond the corner (fold-over, recorded) it passes through the platen, and the force is no
+longer a reference. Prints and writes the platen force per unit thickness against the average
+strain (columns: strain, force, min J, how far the side surface is beyond the platen plane
+as a fraction of the gap), and the strain at which the tangent of the frictionless model
+turns singular along the exact homogeneous solution (the discrete surface bifurcation).
+
+    .venv/bin/python tools/fe_billet.py [--n 16] [--critical 4 8 16]
+        [--out examples/billet/fe_reference.json]     (about 5 min)
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+from gsph.billet import E, NU, L  # noqa: E402
+
+
+def _model(n, slip=False):
+    """Mesh, basis, forms and boundary dofs of the quarter model."""
+    from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, LinearForm, MeshTri
+    from skfem.helpers import ddot, grad
+
+    mu = E / (2 * (1 + NU))
+    lam = E * NU / ((1 + NU) * (1 - 2 * NU))
+    h = 0.5 * L
+    mesh = MeshTri.init_tensor(np.linspace(0, h, n + 1), np.linspace(0, h, n + 1))
+    basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
+
+    def kinematics(w):
+        F = grad(w["u"]) + np.eye(2)[:, :, None, None]
+        J = F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]
+        Fi = np.array([[F[1, 1], -F[0, 1]], [-F[1, 0], F[0, 0]]]) / J
+        return F, J, Fi
+
+    @LinearForm
+    def residual(v, w):
+        F, J, Fi = kinematics(w)
+        FiT = np.swapaxes(Fi, 0, 1)
+        P = mu * (F - FiT) + lam * np.log(J) * FiT
+        return ddot(P, grad(v))
+
+    def mat(a, b):    # (2,2,...) @ (2,2,...)
+        return np.einsum("ij...,jk...->ik...", a, b)
+
+    @BilinearForm
+    def tangent(du, v, w):
+        F, J, Fi = kinematics(w)
+        gv, gd = grad(v), grad(du)
+        A = mat(gv, Fi)
+        B = mat(gd, Fi)
+        return (mu * ddot(gv, gd) + (mu - lam * np.log(J)) * np.einsum("ij...,ji...", A, B)
+                + lam * np.einsum("ii...", A) * np.einsum("ii...", B))
+
+    dofs = basis.get_dofs
+    # all dofs of the boundary facets (vertices and, for P2, edge midpoints)
+    left = dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")
+    bottom = dofs(lambda x: np.isclose(x[1], 0.0)).all("u^2")
+    top = dofs(lambda x: np.isclose(x[1], h))
+    top_x, top_y = top.all("u^1"), top.all("u^2")
+    # slip: frictionless platen (u_x free), the check against the exact solution
+    fixed = np.unique(np.concatenate([left, bottom, top_y] + ([] if slip else [top_x])))
+    side_y = dofs(lambda x: np.isclose(x[0], h)).all("u^2")
+    side_y = side_y[basis.doflocs[1, side_y] < h - 1e-9]    # not the corner itself
+    return dict(h=h, mesh=mesh, basis=basis, kinematics=kinematics, residual=residual,
+                tangent=tangent, top_y=top_y, fixed=fixed, side_y=side_y)
+
+
+def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
+    """Strain at which the tangent stiffness of the frictionless quarter model (symmetry
+    planes, frictionless platen) along the exact homogeneous solution first becomes singular:
+    the discrete counterpart of gsph.billet.surface_instability_strain (a finite mesh can
+    only carry surface waves down to its element size, so it bifurcates later)."""
+    from skfem import asm, condense
+    from gsph.billet import _lateral_stretch
+    m = _model(n, slip=True)
+    basis = m["basis"]
+
+    def smallest_eig(strain):
+        l = 1.0 - strain
+        a = _lateral_stretch(l)
+        u = np.zeros(basis.N)
+        u[0::2] = (a - 1.0) * basis.doflocs[0, 0::2]
+        u[1::2] = (l - 1.0) * basis.doflocs[1, 1::2]
+        K = asm(m["tangent"], basis, u=basis.interpolate(u))
+        Kc = condense(K, D=m["fixed"], expand=False)
+        Kc = Kc[0] if isinstance(Kc, tuple) else Kc
+        return float(np.linalg.eigvalsh(Kc.toarray())[0])
+
+    ss = np.linspace(lo, hi, 21)
+    ev = [smallest_eig(s_) for s_ in ss]
+    k = next(k for k in range(len(ss) - 1) if ev[k] > 0.0 >= ev[k + 1])
+    a_, b_ = ss[k], ss[k + 1]
+    for _ in range(40):
+        mid = 0.5 * (a_ + b_)
+        if smallest_eig(mid) > 0.0:
+            a_ = mid
+        else:
+            b_ = mid
+    return 0.5 * (a_ + b_)
+
+
+def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
+    from skfem import asm, condense, solve as lin_solve
+
+    m = _model(n, slip)
+    h, basis, kinematics = m["h"], m["basis"], m["kinematics"]
+    residual, tangent, top_y, fixed = m["residual"], m["tangent"], m["top_y"], m["fixed"]
+    side_y, mesh = m["side_y"], m["mesh"]
+    y0_side = basis.doflocs[1, side_y]
+
+    u = np.zeros(basis.N)
+    rows, strain, step = [], 0.0, d_strain
+    fold_at = None
+    while strain < strain_end - 1e-12 and step > 1e-4:
+        target = min(strain + step, strain_end)
+        trial = u.copy()
+        # predictor: scale the last increment's shape to the new platen position
+        trial[top_y] = -target * h
+        ok = False
+        for _ in range(30):
+            w = {"u": basis.interpolate(trial)}
+            jac = np.array(kinematics(w)[1])
+            if not (jac > 0).all():
+                break
+            K = asm(tangent, basis, u=basis.interpolate(trial))
+            r = asm(residual, basis, u=basis.interpolate(trial))
+            du = lin_solve(*condense(K, -r, D=fixed))
+            trial += du
+            if np.linalg.norm(du) < 1e-10 * max(1.0, np.linalg.norm(trial)):
+                Jq = np.array(kinematics({"u": basis.interpolate(trial)})[1])
+                ok = bool((Jq > 0).all())
+                break
+        if not ok:
+            step *= 0.5
+            continue
+        u, strain = trial, target
+        r = asm(residual, basis, u=basis.interpolate(u))
+        # quarter model: the platen force on half the width; x2 for the whole platen
+        force = -2.0 * float(r[top_y].sum())
+        Jmin = float(np.array(kinematics({"u": basis.interpolate(u)})[1]).min())
+        gap = h * (1.0 - strain)
+        ys = y0_side + u[side_y]
+        # a side node at or beyond the platen plane: the surface has folded onto it (no
+        # contact here, so the solution is not valid beyond)
+        if fold_at is None and (ys >= gap).any():
+            fold_at = strain
+        rows.append([strain, force, Jmin, float((ys - gap).max() / gap)])
+        if verbose:
+            print(f"strain {strain:.4f}  force {force:.5g}  min J {Jmin:.3f}  "
+                  f"side above platen {rows[-1][3]:+.4f} of the gap", flush=True)
+        step = min(d_strain, 2.0 * step)
+    return {"elements": int(mesh.t.shape[1]), "element": "P2 triangles, quarter model",
+            "columns": ["strain", "force", "Jmin", "side beyond platen / gap"],
+            "n": n, "last_converged_strain": strain, "fold_onto_platen_at": fold_at,
+            "force_strain": rows}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=16, help="elements per quarter side (x2 triangles)")
+    ap.add_argument("--critical", type=int, nargs="*", default=[4, 8, 16],
+                    help="meshes for the bifurcation strain of the frictionless model")
+    ap.add_argument("--out", default=str(ROOT / "examples/billet/fe_reference.json"))
+    a = ap.parse_args()
+    res = solve(a.n)
+    res["frictionless_critical_strain"] = {}
+    for n in a.critical:
+        res["frictionless_critical_strain"][str(n)] = homogeneous_critical_strain(n)
+        print(f"frictionless quarter model, n = {n}: tangent singular at strain "
+              f"{res['frictionless_critical_strain'][str(n)]:.4f}", flush=True)
+    Path(a.out).write_text(json.dumps(res, indent=1) + "\n")
+    print(f"last converged strain {res['last_converged_strain']:.4f}; "
+          f"side surface through the platen plane from {res['fold_onto_platen_at']:.3f}; "
+          f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
