@@ -17,6 +17,9 @@
 #include "gsph_kernel.h"
 
 #include <algorithm>
+#if defined(__SSE2__) && defined(__GNUC__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 
@@ -51,52 +54,229 @@ namespace {
     return r2;
   }
 
+  // W independent values that go through the same arithmetic, one per lane: with W = 2 the
+  // compiler turns each operation into one SSE2 instruction (sqrt and division are correctly
+  // rounded either way, so every lane gets the bits of the scalar code)
+  template <int W> struct Lanes {
+    double v[W];
+  };
+  template <int W> inline Lanes<W> operator+(Lanes<W> a, Lanes<W> b)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] += b.v[l];
+    return a;
+  }
+  template <int W> inline Lanes<W> operator-(Lanes<W> a, Lanes<W> b)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] -= b.v[l];
+    return a;
+  }
+  template <int W> inline Lanes<W> operator*(Lanes<W> a, Lanes<W> b)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] *= b.v[l];
+    return a;
+  }
+  template <int W> inline Lanes<W> operator/(Lanes<W> a, Lanes<W> b)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] /= b.v[l];
+    return a;
+  }
+  template <int W> inline Lanes<W> lanes_of(double x)
+  {
+    Lanes<W> a;
+    for (int l = 0; l < W; ++l) a.v[l] = x;
+    return a;
+  }
+  template <int W> inline Lanes<W> lanes_sqrt(Lanes<W> a)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] = std::sqrt(a.v[l]);
+    return a;
+  }
+  template <int W> inline Lanes<W> lanes_fabs(Lanes<W> a)
+  {
+    for (int l = 0; l < W; ++l) a.v[l] = std::fabs(a.v[l]);
+    return a;
+  }
+
+  template <int W> inline double lane(const Lanes<W> &a, int l)
+  {
+    return a.v[l];
+  }
+
+  // weight ph of a node at both points where it covers them (r2 < R^2, s < 1, ph > 0), else 0
+  template <int W> inline Lanes<W> lanes_cover(Lanes<W> ph, Lanes<W> r2, double rr, Lanes<W> s)
+  {
+    for (int l = 0; l < W; ++l)
+      ph.v[l] = (r2.v[l] < rr) & (s.v[l] < 1.0) & (ph.v[l] > 0.0) ? ph.v[l] : 0.0;
+    return ph;
+  }
+
+#if defined(__SSE2__) && defined(__GNUC__)
+  // two lanes as one SSE2 register: GCC does not pair the generic loops by itself
+  template <> struct Lanes<2> {
+    __m128d v;
+  };
+  inline Lanes<2> operator+(Lanes<2> a, Lanes<2> b)
+  {
+    return {_mm_add_pd(a.v, b.v)};
+  }
+  inline Lanes<2> operator-(Lanes<2> a, Lanes<2> b)
+  {
+    return {_mm_sub_pd(a.v, b.v)};
+  }
+  inline Lanes<2> operator*(Lanes<2> a, Lanes<2> b)
+  {
+    return {_mm_mul_pd(a.v, b.v)};
+  }
+  inline Lanes<2> operator/(Lanes<2> a, Lanes<2> b)
+  {
+    return {_mm_div_pd(a.v, b.v)};
+  }
+  template <> inline Lanes<2> lanes_of<2>(double x)
+  {
+    return {_mm_set1_pd(x)};
+  }
+  template <> inline Lanes<2> lanes_sqrt<2>(Lanes<2> a)
+  {
+    return {_mm_sqrt_pd(a.v)};
+  }
+  // |x| by clearing the sign bit, as fabs
+  template <> inline Lanes<2> lanes_fabs<2>(Lanes<2> a)
+  {
+    return {_mm_andnot_pd(_mm_set1_pd(-0.0), a.v)};
+  }
+  template <> inline Lanes<2> lanes_cover<2>(Lanes<2> ph, Lanes<2> r2, double rr, Lanes<2> s)
+  {
+    const __m128d in = _mm_and_pd(
+        _mm_and_pd(_mm_cmplt_pd(r2.v, _mm_set1_pd(rr)), _mm_cmplt_pd(s.v, _mm_set1_pd(1.0))),
+        _mm_cmpgt_pd(ph.v, _mm_setzero_pd()));
+    return {_mm_and_pd(in, ph.v)};
+  }
+  inline Lanes<2> lanes_pair(double a, double b)
+  {
+    return {_mm_set_pd(b, a)};
+  }
+  inline double lane(const Lanes<2> &a, int l)
+  {
+    return l == 0 ? _mm_cvtsd_f64(a.v) : _mm_cvtsd_f64(_mm_unpackhi_pd(a.v, a.v));
+  }
+#else
+  inline Lanes<2> lanes_pair(double a, double b)
+  {
+    return {{a, b}};
+  }
+#endif
+
   // Upper triangle of the moment matrix M = sum w q q^T (q_0 = 1), held in named scalars so it
   // stays in registers through the node loop (an array went through the stack, with
-  // store-forwarding stalls on the vector reloads). add() does m_ab += (w q_a) q_b.
-  template <int D> struct Moments;
-  template <> struct Moments<3> {
-    double m00 = 0.0, m01 = 0.0, m02 = 0.0, m03 = 0.0, m11 = 0.0, m12 = 0.0, m13 = 0.0, m22 = 0.0,
-           m23 = 0.0, m33 = 0.0;
-    void add(double w, const double q[4])
+  // store-forwarding stalls on the vector reloads). add() does m_ab += (w q_a) q_b. T = double,
+  // or Lanes<2> for two points at once (a node that does not cover one of them comes with
+  // w = 0 in that lane and adds exact zeros: the sums start at +0, so they never become -0
+  // and x + (+-0) = x leaves every bit)
+  template <int D, class T = double> struct Moments;
+  template <class T> struct Moments<3, T> {
+    T m00 = T(), m01 = T(), m02 = T(), m03 = T(), m11 = T(), m12 = T(), m13 = T(), m22 = T(),
+      m23 = T(), m33 = T();
+    void add(T w, const T q[4])
     {
-      m00 += w;
-      m01 += w * q[1];
-      m02 += w * q[2];
-      m03 += w * q[3];
-      const double a = w * q[1], b = w * q[2], c = w * q[3];
-      m11 += a * q[1];
-      m12 += a * q[2];
-      m13 += a * q[3];
-      m22 += b * q[2];
-      m23 += b * q[3];
-      m33 += c * q[3];
+      m00 = m00 + w;
+      m01 = m01 + w * q[1];
+      m02 = m02 + w * q[2];
+      m03 = m03 + w * q[3];
+      const T a = w * q[1], b = w * q[2], c = w * q[3];
+      m11 = m11 + a * q[1];
+      m12 = m12 + a * q[2];
+      m13 = m13 + a * q[3];
+      m22 = m22 + b * q[2];
+      m23 = m23 + b * q[3];
+      m33 = m33 + c * q[3];
     }
-    void store(double m[4][4]) const
+    void store(T m[4][4]) const
     {
       m[0][0] = m00, m[0][1] = m01, m[0][2] = m02, m[0][3] = m03;
       m[1][1] = m11, m[1][2] = m12, m[1][3] = m13;
       m[2][2] = m22, m[2][3] = m23, m[3][3] = m33;
     }
   };
-  template <> struct Moments<2> {
-    double m00 = 0.0, m01 = 0.0, m02 = 0.0, m11 = 0.0, m12 = 0.0, m22 = 0.0;
-    void add(double w, const double q[3])
+  template <class T> struct Moments<2, T> {
+    T m00 = T(), m01 = T(), m02 = T(), m11 = T(), m12 = T(), m22 = T();
+    void add(T w, const T q[3])
     {
-      m00 += w;
-      m01 += w * q[1];
-      m02 += w * q[2];
-      const double a = w * q[1], b = w * q[2];
-      m11 += a * q[1];
-      m12 += a * q[2];
-      m22 += b * q[2];
+      m00 = m00 + w;
+      m01 = m01 + w * q[1];
+      m02 = m02 + w * q[2];
+      const T a = w * q[1], b = w * q[2];
+      m11 = m11 + a * q[1];
+      m12 = m12 + a * q[2];
+      m22 = m22 + b * q[2];
     }
-    void store(double m[3][3]) const
+    void store(T m[3][3]) const
     {
       m[0][0] = m00, m[0][1] = m01, m[0][2] = m02;
       m[1][1] = m11, m[1][2] = m12, m[2][2] = m22;
     }
   };
+
+  // Cholesky M = L L^T and the explicit inverse M^-1 = L^-T L^-1, hand-unrolled for the tiny
+  // fixed size (Eigen's matrix-RHS solve takes a generic blocked path that dominated the
+  // cost). The inverse gives the exact 1-norm condition number, and b = M^-1 e1, c_k are
+  // then matrix-vector products. m holds the upper triangle on entry (the lower one is
+  // filled in); rc[l] receives rcond of lane l (0 if M is not positive definite, Minv is then
+  // meaningless). Shared by the single-point fits (W = 1) and the batched ones (W = 2, two
+  // matrices at once), so both give the same bits. Branch-free up to the conditioning tests
+  // at the end: a non-positive pivot is only recorded (its square root is taken of |d|), and
+  // the garbage it makes downstream is discarded.
+  template <int NB, int W>
+  inline void moment_inverse(Lanes<W> m[NB][NB], Lanes<W> Minv[NB][NB], double rc[W])
+  {
+    using T = Lanes<W>;
+    for (int a = 0; a < NB; ++a)
+      for (int e = 0; e < a; ++e) m[a][e] = m[e][a];
+    T L[NB][NB], Li[NB][NB], piv[NB];
+    for (int j = 0; j < NB; ++j) {
+      T d = m[j][j];
+      for (int k = 0; k < j; ++k) d = d - L[j][k] * L[j][k];
+      piv[j] = d;
+      L[j][j] = lanes_sqrt(lanes_fabs(d));    // = sqrt(d) when positive definite
+      const T il = lanes_of<W>(1.0) / L[j][j];
+      for (int i = j + 1; i < NB; ++i) {
+        T v = m[i][j];
+        for (int k = 0; k < j; ++k) v = v - L[i][k] * L[j][k];
+        L[i][j] = v * il;
+      }
+    }
+    for (int j = 0; j < NB; ++j) {
+      Li[j][j] = lanes_of<W>(1.0) / L[j][j];
+      for (int i = j + 1; i < NB; ++i) {
+        T v = lanes_of<W>(0.0);
+        for (int k = j; k < i; ++k) v = v - L[i][k] * Li[k][j];
+        Li[i][j] = v / L[i][i];
+      }
+    }
+    for (int a = 0; a < NB; ++a)
+      for (int e = a; e < NB; ++e) {
+        T v = lanes_of<W>(0.0);
+        for (int k = e; k < NB; ++k) v = v + Li[k][a] * Li[k][e];
+        Minv[a][e] = Minv[e][a] = v;
+      }
+    T sm[NB], si[NB];
+    for (int e = 0; e < NB; ++e) {
+      sm[e] = si[e] = lanes_of<W>(0.0);
+      for (int a = 0; a < NB; ++a) {
+        sm[e] = sm[e] + lanes_fabs(m[a][e]);
+        si[e] = si[e] + lanes_fabs(Minv[a][e]);
+      }
+    }
+    for (int l = 0; l < W; ++l) {
+      bool spd = true;
+      for (int j = 0; j < NB; ++j) spd = spd && lane(piv[j], l) > 0.0;
+      double nm = 0.0, ni = 0.0;
+      for (int e = 0; e < NB; ++e) {
+        nm = std::max(nm, lane(sm[e], l));
+        ni = std::max(ni, lane(si[e], l));
+      }
+      rc[l] = (spd && nm > 0.0 && ni > 0.0 && std::isfinite(ni)) ? 1.0 / (nm * ni) : 0.0;
+    }
+  }
 
   // sup[0..cap) receives the covering nodes; if they do not fit, pass 2 scans all nodes.
   // GRAD = whether dN is wanted (dN != nullptr): a template parameter, so the loops without
@@ -229,59 +409,14 @@ namespace {
       return MLS_TOO_FEW;
     }
 
-    // Cholesky M = L L^T and the explicit inverse M^-1 = L^-T L^-1, hand-unrolled for the tiny
-    // fixed size (Eigen's matrix-RHS solve takes a generic blocked path that dominated the
-    // cost). The inverse gives the exact 1-norm condition number, and b = M^-1 e1, c_k are
-    // then matrix-vector products.
-    for (int a = 0; a < NB; ++a)
-      for (int e = 0; e < a; ++e) m[a][e] = m[e][a];
-    double rc = 0.0;
-    double Minv[NB][NB];
+    double Minv[NB][NB], rc;
     {
-      double L[NB][NB] = {}, Li[NB][NB] = {};
-      bool spd = true;
-      for (int j = 0; j < NB && spd; ++j) {
-        double d = m[j][j];
-        for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-        if (!(d > 0.0)) {
-          spd = false;
-          break;
-        }
-        L[j][j] = std::sqrt(d);
-        const double il = 1.0 / L[j][j];
-        for (int i = j + 1; i < NB; ++i) {
-          double v = m[i][j];
-          for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
-          L[i][j] = v * il;
-        }
-      }
-      if (spd) {
-        for (int j = 0; j < NB; ++j) {
-          Li[j][j] = 1.0 / L[j][j];
-          for (int i = j + 1; i < NB; ++i) {
-            double v = 0.0;
-            for (int k = j; k < i; ++k) v -= L[i][k] * Li[k][j];
-            Li[i][j] = v / L[i][i];
-          }
-        }
-        for (int a = 0; a < NB; ++a)
-          for (int e = a; e < NB; ++e) {
-            double v = 0.0;
-            for (int k = e; k < NB; ++k) v += Li[k][a] * Li[k][e];
-            Minv[a][e] = Minv[e][a] = v;
-          }
-        double nm = 0.0, ni = 0.0;
-        for (int e = 0; e < NB; ++e) {
-          double sm = 0.0, si = 0.0;
-          for (int a = 0; a < NB; ++a) {
-            sm += std::fabs(m[a][e]);
-            si += std::fabs(Minv[a][e]);
-          }
-          nm = std::max(nm, sm);
-          ni = std::max(ni, si);
-        }
-        rc = (nm > 0.0 && ni > 0.0 && std::isfinite(ni)) ? 1.0 / (nm * ni) : 0.0;
-      }
+      Lanes<1> ml[NB][NB], mi[NB][NB];
+      for (int a = 0; a < NB; ++a)
+        for (int e = a; e < NB; ++e) ml[a][e].v[0] = m[a][e];
+      moment_inverse<NB, 1>(ml, mi, &rc);
+      for (int a = 0; a < NB; ++a)
+        for (int e = 0; e < NB; ++e) Minv[a][e] = mi[a][e].v[0];
     }
     if (rcond) *rcond = rc;
     if (!(rc >= rcond_min)) {
@@ -332,6 +467,196 @@ namespace {
     return MLS_OK;
   }
 
+  // mls_shape_accumulate for one dimension: the arithmetic of mls_shape_impl<D, false> with
+  // the screening copy (see there), restructured for many points on one cloud. Pass 1 screens,
+  // weighs and sums the moments of two points at a time and keeps each point's covering nodes
+  // (index, weight) instead of zeroing and scattering an N array of all nodes; the small
+  // solves then run two points at a time as well; pass 2 adds N_J w into B directly, point by
+  // point in the callers' order.
+  template <int D>
+  int mls_accumulate_impl(int np, const double (*p)[3], const double (*wt)[3],
+                          const MLSNodes &nodes, double hs, double (*B)[3], int *status,
+                          double *rcond, double rcond_min, MLSBatchWork &w)
+  {
+    static constexpr int NB = D + 1;
+    const int n = nodes.n;
+    const double ihs = 1.0 / hs;
+    if ((int) w.d2.size() < n) {
+      w.d2.resize(n);
+      w.d2b.resize(n);
+      w.phi.resize(n);
+      w.phib.resize(n);
+      w.cand.resize(n);
+      w.dmn.resize(n);
+    }
+    const std::size_t cap = static_cast<std::size_t>(np) * n;
+    if (w.sj.size() < cap) {
+      w.sj.resize(cap);
+      w.sphi.resize(cap);
+    }
+    if ((int) w.nsup.size() < np) w.nsup.resize(np);
+    if ((int) w.b.size() < NB * np) w.b.resize(NB * np);
+    if ((int) w.mom.size() < NB * (NB + 1) / 2 * np) w.mom.resize(NB * (NB + 1) / 2 * np);
+    double *d2a = w.d2.data(), *d2b = w.d2b.data(), *pha = w.phi.data(), *phb = w.phib.data();
+    int *cand = w.cand.data();
+    double *dmn = w.dmn.data();
+    const double *xs = nodes.xs, *ys = xs + n, *zs = ys + n;
+    const double *rr = nodes.rr, *ir = nodes.rr + n;
+
+    // Points go in pairs, each with its nearest unpaired successor (faces that meet at a
+    // corner of the cell share most of their nodes): one screen, one weight loop and one
+    // moment loop over the nodes that cover either point serve both, two lanes at a time.
+    // Every point keeps its own list of covering nodes (in index order, as mls_shape).
+    std::vector<int> &pairs = w.pairs;
+    pairs.clear();
+    w.used.assign(np, 0);
+    for (int f = 0; f < np; ++f) {
+      if (w.used[f]) continue;
+      int g = f;
+      double best = std::numeric_limits<double>::infinity();
+      for (int h = f + 1; h < np; ++h) {
+        if (w.used[h]) continue;
+        double r2 = 0.0;
+        for (int k = 0; k < D; ++k) r2 += (p[h][k] - p[f][k]) * (p[h][k] - p[f][k]);
+        if (r2 < best) best = r2, g = h;
+      }
+      w.used[f] = w.used[g] = 1;
+      pairs.push_back(f);
+      pairs.push_back(g);
+    }
+
+    // pass 1: covering nodes, their weights and the moments of every point
+    const int npair = (int) pairs.size() / 2;
+    for (int ip = 0; ip < npair; ++ip) {
+      const int f = pairs[2 * ip], g = pairs[2 * ip + 1];
+      // the points in locals: the stores below could alias p as far as the compiler knows
+      const double pf[3] = {p[f][0], p[f][1], p[f][2]}, pg[3] = {p[g][0], p[g][1], p[g][2]};
+      for (int j = 0; j < n; ++j) {
+        const double dx = xs[j] - pf[0], dy = ys[j] - pf[1];
+        double r2 = dx * dx + dy * dy;
+        if (D == 3) {
+          const double dz = zs[j] - pf[2];
+          r2 += dz * dz;
+        }
+        d2a[j] = r2;
+      }
+      for (int j = 0; j < n; ++j) {
+        const double dx = xs[j] - pg[0], dy = ys[j] - pg[1];
+        double r2 = dx * dx + dy * dy;
+        if (D == 3) {
+          const double dz = zs[j] - pg[2];
+          r2 += dz * dz;
+        }
+        d2b[j] = r2;
+        dmn[j] = d2a[j] < r2 ? d2a[j] : r2;    // j covers either point if dmn < R^2
+      }
+      int nc = 0;
+      for (int j = 0; j < n; ++j) {
+        cand[nc] = j;
+        nc += static_cast<int>(dmn[j] < rr[j]);
+      }
+      // weights V_J kernel_w(s) at both points, 0 where the node does not cover one (kernel_w
+      // for 0 <= s without its branches; a weight that rounds to <= 0 is dropped as there)
+      for (int t = 0; t < nc; ++t) {
+        const int j = cand[t];
+        const Lanes<2> r2 = lanes_pair(d2a[j], d2b[j]);
+        const Lanes<2> sv = lanes_sqrt(r2) * lanes_of<2>(ir[j]);
+        const Lanes<2> s2 = sv * sv;
+        const Lanes<2> wk = lanes_of<2>(1.0) +
+            s2 * (lanes_of<2>(-6.0) + sv * (lanes_of<2>(8.0) - lanes_of<2>(3.0) * sv));
+        const Lanes<2> ph = lanes_cover(lanes_of<2>(nodes.vol[j]) * wk, r2, rr[j], sv);
+        pha[t] = lane(ph, 0);
+        phb[t] = lane(ph, 1);
+      }
+      Moments<D, Lanes<2>> mom;
+      int *sja = w.sj.data() + static_cast<std::size_t>(f) * n;
+      int *sjb = w.sj.data() + static_cast<std::size_t>(g) * n;
+      double *spa = w.sphi.data() + static_cast<std::size_t>(f) * n;
+      double *spb = w.sphi.data() + static_cast<std::size_t>(g) * n;
+      const Lanes<2> ihs2 = lanes_of<2>(ihs);
+      int nsa = 0, nsb = 0;
+      for (int t = 0; t < nc; ++t) {
+        const int j = cand[t];
+        const Lanes<2> phi = lanes_pair(pha[t], phb[t]);
+        Lanes<2> q[NB];
+        q[0] = lanes_of<2>(1.0);
+        for (int k = 0; k < D; ++k)
+          q[k + 1] = (lanes_of<2>(nodes.x[j][k]) - lanes_pair(pf[k], pg[k])) * ihs2;
+        mom.add(phi, q);
+        sja[nsa] = j;
+        spa[nsa] = pha[t];
+        nsa += static_cast<int>(pha[t] > 0.0);
+        sjb[nsb] = j;
+        spb[nsb] = phb[t];
+        nsb += static_cast<int>(phb[t] > 0.0);
+      }
+      w.nsup[f] = nsa;
+      w.nsup[g] = nsb;
+      Lanes<2> m[NB][NB];
+      mom.store(m);
+      for (int a = 0; a < NB; ++a)
+        for (int e = a; e < NB; ++e) {
+          const int u = a * (2 * NB - a + 1) / 2 + e - a;
+          w.mom[u * np + f] = lane(m[a][e], 0);
+          w.mom[u * np + g] = lane(m[a][e], 1);
+        }
+    }
+
+    int worst = MLS_OK;
+    // the solves, two matrices at a time (Lanes<2>); an odd last point is paired with itself
+    const double *mo = w.mom.data();
+    double *bv = w.b.data();
+    for (int f = 0; f < np; f += 2) {
+      const int g = std::min(f + 1, np - 1);
+      Lanes<2> m[NB][NB], Minv[NB][NB];
+      double rc[2];
+      for (int a = 0; a < NB; ++a)
+        for (int e = a; e < NB; ++e) {
+          const int u = a * (2 * NB - a + 1) / 2 + e - a;
+          m[a][e] = lanes_pair(mo[u * np + f], mo[u * np + g]);
+        }
+      moment_inverse<NB, 2>(m, Minv, rc);
+      rcond[f] = rc[0];
+      rcond[g] = rc[1];
+      for (int a = 0; a < NB; ++a) {
+        bv[a * np + f] = lane(Minv[a][0], 0);
+        bv[a * np + g] = lane(Minv[a][0], 1);
+      }
+    }
+    for (int f = 0; f < np; ++f) {
+      if (w.nsup[f] < NB) {
+        status[f] = MLS_TOO_FEW;
+        rcond[f] = 0.0;
+      } else
+        status[f] = rcond[f] >= rcond_min ? MLS_OK : MLS_ILL_CONDITIONED;
+      worst = std::max(worst, status[f]);
+    }
+    if (worst != MLS_OK) return worst;
+
+    // pass 2: B_J += N_J w with N_J = phi_J b . q_J, points in order
+    for (int f = 0; f < np; ++f) {
+      const double *pf = p[f], *wf = wt[f];
+      double b[NB];
+      for (int a = 0; a < NB; ++a) b[a] = bv[a * np + f];
+      const int *sj = w.sj.data() + static_cast<std::size_t>(f) * n;
+      const double *sphi = w.sphi.data() + static_cast<std::size_t>(f) * n;
+      const int ns = w.nsup[f];
+      for (int t = 0; t < ns; ++t) {
+        const int j = sj[t];
+        double q[NB];
+        q[0] = 1.0;
+        for (int k = 0; k < D; ++k) q[k + 1] = (nodes.x[j][k] - pf[k]) * ihs;
+        double bq = 0.0;
+        for (int a = 0; a < NB; ++a) bq += b[a] * q[a];
+        const double Nj = sphi[t] * bq;
+        B[j][0] += Nj * wf[0];
+        B[j][1] += Nj * wf[1];
+        B[j][2] += Nj * wf[2];
+      }
+    }
+    return MLS_OK;
+  }
+
   static constexpr int LOCAL_SUPPORT = 256;    // stack buffer of mls_shape
 
   int dispatch(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
@@ -375,6 +700,15 @@ int mls_shape_support(int dim, const double p[3], const MLSNodes &nodes, double 
   const int st = dispatch(dim, p, nodes, hs, N, dN, rcond, rcond_min, support, nodes.n, nsup);
   *nsupport = nsup;
   return st;
+}
+
+int mls_shape_accumulate(int dim, int np, const double (*p)[3], const double (*wt)[3],
+                         const MLSNodes &nodes, double hs, double (*B)[3], int *status,
+                         double *rcond, double rcond_min, MLSBatchWork &work)
+{
+  if (dim == 2)
+    return mls_accumulate_impl<2>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
+  return mls_accumulate_impl<3>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
 }
 
 }    // namespace GSPH

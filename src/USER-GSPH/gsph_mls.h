@@ -7,6 +7,8 @@
 #ifndef GSPH_MLS_H
 #define GSPH_MLS_H
 
+#include <vector>
+
 namespace GSPH {
 
 enum MLSStatus { MLS_OK = 0, MLS_TOO_FEW = 1, MLS_ILL_CONDITIONED = 2 };
@@ -57,6 +59,26 @@ int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, doub
 int mls_shape_support(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
                       double (*dN)[3], int *support, int *nsupport, double *rcond = nullptr,
                       double rcond_min = 1e-10);
+
+// Reusable scratch of mls_shape_accumulate (buffers only grow).
+struct MLSBatchWork {
+  std::vector<double> d2, d2b, dmn, phi, phib;    // screen and weights of a pair of points
+  std::vector<int> cand, pairs;
+  std::vector<char> used;
+  std::vector<int> sj, nsup;     // covering nodes of every point (point f at sj[f * n])
+  std::vector<double> sphi;      // their weights V_J w_J
+  std::vector<double> mom, b;    // upper triangles of M and M^-1 e1, point index fastest
+};
+
+// Quadrature with the MLS shape functions: B[j] += sum_f N_j(p[f]) wt[f] for the np points
+// p[f] with weight vectors wt[f] (e.g. face centroids and area normals), N as from mls_shape
+// at each point, to the last bit (same sums in the same order). All fits are done before
+// anything is added: if one fails, B is left untouched. status[f], rcond[f] as mls_shape's
+// return value and *rcond. The nodes must carry the screening copy (mls_screen_copy, no
+// metric). Returns the worst status (MLS_OK = 0 when all fits are good).
+int mls_shape_accumulate(int dim, int np, const double (*p)[3], const double (*wt)[3],
+                         const MLSNodes &nodes, double hs, double (*B)[3], int *status,
+                         double *rcond, double rcond_min, MLSBatchWork &work);
 
 }    // namespace GSPH
 

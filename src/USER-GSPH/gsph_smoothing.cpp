@@ -479,28 +479,53 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
 
   int worst = MLS_OK;
   double bad = 0.0;
-  for (const CellFace &f : cell.faces) {
-    double rc = 0.0;
-    int nsup = 0;
-    const int st =
-        mls_shape_support(dim, f.c, cloud, hs, N, nullptr, sup, &nsup, &rc, work.rcond_min);
-    work.rcond_worst = std::min(work.rcond_worst, rc);
-    if (st != MLS_OK) {
-      worst = std::max(worst, st);
+  if (!nodes.G) {
+    // isotropic kernels: all faces in one batched call (same bits as one mls_shape per face)
+    const int nf = (int) cell.faces.size();
+    if ((int) work.qp.size() < 6 * nf) work.qp.resize(6 * nf);
+    if ((int) work.qstatus.size() < nf) {
+      work.qstatus.resize(nf);
+      work.qrcond.resize(nf);
+    }
+    double(*pc)[3] = reinterpret_cast<double(*)[3]>(work.qp.data());
+    double(*pa)[3] = pc + nf;
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        pc[f][k] = cell.faces[f].c[k];
+        pa[f][k] = cell.faces[f].na[k];
+      }
+    worst = mls_shape_accumulate(dim, nf, pc, pa, cloud, hs, B, work.qstatus.data(),
+                                 work.qrcond.data(), work.rcond_min, work.batch);
+    for (int f = 0; f < nf; ++f) {
+      work.rcond_worst = std::min(work.rcond_worst, work.qrcond[f]);
+      if (work.qstatus[f] == MLS_OK) continue;
       double r2 = 0.0;
-      for (int k = 0; k < dim; ++k) r2 += (f.c[k] - cell.x0[k]) * (f.c[k] - cell.x0[k]);
+      for (int k = 0; k < dim; ++k) r2 += (pc[f][k] - cell.x0[k]) * (pc[f][k] - cell.x0[k]);
       bad = std::max(bad, std::sqrt(r2));
-      continue;
     }
-    if (worst != MLS_OK) continue;
-    for (int i = 0; i < nsup; ++i) {
-      const int j = sup[i];
-      const double Nj = N[j];
-      B[j][0] += Nj * f.na[0];
-      B[j][1] += Nj * f.na[1];
-      B[j][2] += Nj * f.na[2];
+  } else
+    for (const CellFace &f : cell.faces) {
+      double rc = 0.0;
+      int nsup = 0;
+      const int st =
+          mls_shape_support(dim, f.c, cloud, hs, N, nullptr, sup, &nsup, &rc, work.rcond_min);
+      work.rcond_worst = std::min(work.rcond_worst, rc);
+      if (st != MLS_OK) {
+        worst = std::max(worst, st);
+        double r2 = 0.0;
+        for (int k = 0; k < dim; ++k) r2 += (f.c[k] - cell.x0[k]) * (f.c[k] - cell.x0[k]);
+        bad = std::max(bad, std::sqrt(r2));
+        continue;
+      }
+      if (worst != MLS_OK) continue;
+      for (int i = 0; i < nsup; ++i) {
+        const int j = sup[i];
+        const double Nj = N[j];
+        B[j][0] += Nj * f.na[0];
+        B[j][1] += Nj * f.na[1];
+        B[j][2] += Nj * f.na[2];
+      }
     }
-  }
   if (worst != MLS_OK) {
     for (int j = 0; j < n; ++j) B[j][0] = B[j][1] = B[j][2] = 0.0;
     work.bad_face_dist = bad;

@@ -41,10 +41,14 @@ struct SmoothingWork {
   std::vector<double> N;         // shape function values at one quadrature point
   std::vector<int> support;      // nodes covering that point
   std::vector<double> screen;    // screening copy of the cloud (mls_screen_copy)
-  double rcond_min = 1e-10;      // MLS conditioning threshold used by scni/nodal_gradients
-  double rcond_worst = 0;        // out: smallest MLS rcond seen by the last gradient call
-  double bad_face_dist = 0;      // out: distance of the worst failing face centroid
-  struct VoroScratch;            // voro++ cell and face buffers (opaque, see .cpp)
+  std::vector<double> qp;        // face centroids and area vectors (batched MLS)
+  std::vector<int> qstatus;      // MLS status and rcond per face
+  std::vector<double> qrcond;
+  MLSBatchWork batch;          // scratch of mls_shape_accumulate
+  double rcond_min = 1e-10;    // MLS conditioning threshold used by scni/nodal_gradients
+  double rcond_worst = 0;      // out: smallest MLS rcond seen by the last gradient call
+  double bad_face_dist = 0;    // out: distance of the worst failing face centroid
+  struct VoroScratch;          // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
   SmoothingWork();
