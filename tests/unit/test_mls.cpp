@@ -381,3 +381,67 @@ TEST(MLS, ConditioningThreshold)
             MLS_ILL_CONDITIONED);
   EXPECT_EQ(mls_shape(2, p, c.nodes(), 2.5 * DX, N.data(), nullptr, &rc, 0.5 * rc), MLS_OK);
 }
+
+// mls_shape_accumulate (the batched quadrature of scni_gradients) gives, point for point, the
+// bits of mls_shape: B = sum_f N(p_f) w_f added in the order of the points, rcond and status
+// per point; odd and even numbers of points (points are fitted in pairs), zero-volume nodes.
+// With a failing point, every status/rcond is still reported and B is left untouched.
+TEST(MLS, AccumulateIsBitwiseMlsShape)
+{
+  for (int dim : {2, 3}) {
+    Cloud c = make_block(dim, dim == 3 ? 6 : 12, 2.2 * DX, 0.25, 0.2, 0.3, 17);
+    c.vol[5] = 0.0;
+    const int n = (int) c.x.size();
+    MLSNodes nodes = c.nodes();
+    std::vector<double> xs(3 * n), rr(2 * n);
+    mls_screen_copy(nodes, xs.data(), rr.data());
+    auto pts = probe_points(dim, dim == 3 ? 6 : 12);
+    std::mt19937 gen(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<std::array<double, 3>> wt;
+    for (size_t f = 0; f < pts.size(); ++f) wt.push_back({u(gen), u(gen), u(gen)});
+    MLSBatchWork work;
+    for (int np : {1, 2, 7, (int) pts.size()}) {
+      std::vector<std::array<double, 3>> Bref(n, {0.0, 0.0, 0.0}), B(n, {0.0, 0.0, 0.0});
+      std::vector<double> N(n), rcref(np), rc(np);
+      std::vector<int> st(np);
+      for (int f = 0; f < np; ++f) {
+        ASSERT_EQ(mls_shape(dim, pts[f].data(), nodes, c.R[0], N.data(), nullptr, &rcref[f]),
+                  MLS_OK);
+        for (int j = 0; j < n; ++j)
+          for (int a = 0; a < 3; ++a) Bref[j][a] += N[j] * wt[f][a];
+      }
+      ASSERT_EQ(mls_shape_accumulate(dim, np, reinterpret_cast<const double(*)[3]>(pts.data()),
+                                     reinterpret_cast<const double(*)[3]>(wt.data()), nodes, c.R[0],
+                                     reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
+                                     1e-10, work),
+                MLS_OK);
+      for (int f = 0; f < np; ++f) {
+        EXPECT_EQ(st[f], MLS_OK);
+        EXPECT_EQ(rc[f], rcref[f]);
+      }
+      for (int j = 0; j < n; ++j)
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(B[j][a], Bref[j][a]) << "dim " << dim << " np " << np;
+    }
+    // a point far from every node fails; the others are still reported
+    pts.insert(pts.begin() + 3, {ORIGIN[0] + 50 * DX, ORIGIN[1], ORIGIN[2]});
+    wt.push_back({1.0, 1.0, 1.0});
+    const int np = (int) pts.size();
+    std::vector<std::array<double, 3>> B(n, {0.5, 0.5, 0.5});
+    std::vector<double> rc(np, -1.0);
+    std::vector<int> st(np, -1);
+    EXPECT_EQ(mls_shape_accumulate(dim, np, reinterpret_cast<const double(*)[3]>(pts.data()),
+                                   reinterpret_cast<const double(*)[3]>(wt.data()), nodes, c.R[0],
+                                   reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
+                                   1e-10, work),
+              MLS_TOO_FEW);
+    for (int f = 0; f < np; ++f) {
+      EXPECT_EQ(st[f], f == 3 ? MLS_TOO_FEW : MLS_OK) << f;
+      if (f == 3)
+        EXPECT_EQ(rc[f], 0.0);
+      else
+        EXPECT_GT(rc[f], 1e-10);
+    }
+    for (const auto &b : B) EXPECT_TRUE(b[0] == 0.5 && b[1] == 0.5 && b[2] == 0.5);
+  }
+}
