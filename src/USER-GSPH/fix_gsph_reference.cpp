@@ -268,7 +268,11 @@ void FixGSPHReference::reset_reference()
       for (int a = 0; a < 3; a++) dacc[i][a] -= dn[a];
     // the kernel support follows the largest stretch, so stretched regions keep enough
     // neighbours for a well-conditioned linear MLS fit
-    if (grow_support == 1) {
+    // With a cap at r0 the radius is r0 whatever the stretch (MIN(r0 MAX(1, s), r0) = r0,
+    // also for a NaN s): the SVD would not change it
+    if (grow_support == 1 && rcap <= r0[i]) {
+      atom->radius[i] = r0[i];
+    } else if (grow_support == 1) {
       Eigen::Matrix3d M;
       M << Fn[0], Fn[1], Fn[2], Fn[3], Fn[4], Fn[5], Fn[6], Fn[7], Fn[8];
       const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
@@ -410,7 +414,9 @@ void FixGSPHReference::build_atom(int i)
   if (!(atom->mask[i] & groupbit)) return;
   double rjmax = 0.0;
   int n = gather_candidates(i, rjmax, pass.record);
-  GSPH::MLSNodes nodes = candidate_nodes(n);
+  // SCNI fills the nodes after its reach filter
+  GSPH::MLSNodes nodes{};
+  if (integration != SCNI) nodes = candidate_nodes(n);
   buf_B.assign(3 * static_cast<size_t>(n), 0.0);
   int status = 0;
   double wi = atom->vfrac[i];
@@ -452,10 +458,9 @@ int FixGSPHReference::gather_candidates(int i, double &emax, bool rec)
     buf_cx.resize(3 * cap);
     buf_cvol.resize(cap);
     buf_cR.resize(cap);
-    buf_cE.resize(cap);
     buf_cidx.resize(cap);
   }
-  double *px = buf_cx.data(), *pv = buf_cvol.data(), *pr = buf_cR.data(), *pe = buf_cE.data();
+  double *px = buf_cx.data();
   int *pi = buf_cidx.data();
   const double *xx = atom->x[0];
   const double *xi = atom->x[i];
@@ -487,38 +492,43 @@ int FixGSPHReference::gather_candidates(int i, double &emax, bool rec)
     }
   }
   if (rec) comp_off[i + 1] = comp_off[i] + mc;
-  const double *vfrac = atom->vfrac, *radius = atom->radius, *ext = buf_ext.data();
+  // only the largest extent here: volumes, radii and metrics are copied by candidate_nodes,
+  // after the SCNI path has dropped the candidates that cannot reach a face
+  const double *ext = buf_ext.data();
   double e = 0.0;
-  for (int c = 0; c < m; c++) {
-    const int j = pi[c];
-    pv[c] = vfrac[j];
-    pr[c] = radius[j];
-    pe[c] = ext[j];
-    e = MAX(e, ext[j]);
-  }
+  for (int c = 0; c < m; c++) e = MAX(e, ext[pi[c]]);
   if (nzero)
     for (int c = 1; c < m; c++)
       if (px[3 * c] * px[3 * c] + px[3 * c + 1] * px[3 * c + 1] + px[3 * c + 2] * px[3 * c + 2] ==
           0.0)
         error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", atom->tag[i],
                    atom->tag[pi[c]]);
-  if (pass.metric) {
-    std::vector<double> &cG = buf_cG;
-    const std::vector<double> &Gall = buf_G;
-    if (cG.size() < 9 * static_cast<size_t>(m)) cG.resize(9 * static_cast<size_t>(m));
-    for (int c = 0; c < m; c++)
-      for (int q = 0; q < 9; q++) cG[9 * c + q] = Gall[9 * static_cast<size_t>(pi[c]) + q];
-  }
   emax = e;
   return m;
 }
 
 /* ----------------------------------------------------------------------
-   the first n candidates in buf_c* as MLS nodes (relative to the atom)
+   the first n candidates in buf_c* as MLS nodes (relative to the atom): their volumes,
+   radii and (support metric) metrics are copied from the atoms here
 ------------------------------------------------------------------------- */
 
-GSPH::MLSNodes FixGSPHReference::candidate_nodes(int n) const
+GSPH::MLSNodes FixGSPHReference::candidate_nodes(int n)
 {
+  const int *pi = buf_cidx.data();
+  const double *vfrac = atom->vfrac, *radius = atom->radius;
+  double *pv = buf_cvol.data(), *pr = buf_cR.data();
+  for (int c = 0; c < n; c++) {
+    const int j = pi[c];
+    pv[c] = vfrac[j];
+    pr[c] = radius[j];
+  }
+  if (pass.metric) {
+    std::vector<double> &cG = buf_cG;
+    const std::vector<double> &Gall = buf_G;
+    if (cG.size() < 9 * static_cast<size_t>(n)) cG.resize(9 * static_cast<size_t>(n));
+    for (int c = 0; c < n; c++)
+      for (int q = 0; q < 9; q++) cG[9 * c + q] = Gall[9 * static_cast<size_t>(pi[c]) + q];
+  }
   return GSPH::MLSNodes{
       n, reinterpret_cast<const double(*)[3]>(buf_cx.data()), buf_cvol.data(), buf_cR.data(),
       pass.metric ? reinterpret_cast<const double(*)[9]>(buf_cG.data()) : nullptr};
@@ -533,7 +543,7 @@ int FixGSPHReference::scni_atom(int i, int &n, double rjmax, GSPH::MLSNodes &nod
 {
   const double cmax = scni_cell(i, n, rjmax);
   n = faces_reach_filter(n, cmax);
-  nodes.n = n;
+  nodes = candidate_nodes(n);
   int status = GSPH::scni_gradients(pass.dim, buf_cell, nodes, atom->radius[i],
                                     reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
   wi = buf_cell.volume;
@@ -587,25 +597,19 @@ double FixGSPHReference::scni_cell(int i, int n, double rjmax)
 int FixGSPHReference::faces_reach_filter(int n, double cmax)
 {
   // Every candidate is copied down and kept by advancing the count (kept at random: a
-  // branch here mispredicts)
-  std::vector<double> &cx = buf_cx, &cvol = buf_cvol, &cR = buf_cR, &cE = buf_cE, &cG = buf_cG;
-  std::vector<int> &cidx = buf_cidx;
-  const bool metric = pass.metric;
+  // branch here mispredicts); only positions and indices, the rest follows in candidate_nodes
+  double *cx = buf_cx.data();
+  int *cidx = buf_cidx.data();
+  const double *ext = buf_ext.data();
   int m = 0;
   for (int c = 0; c < n; c++) {
     const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
-    const double v = cvol[c], r = cR[c], e = cE[c];
     const int j = cidx[c];
-    const double lim = cmax + e;
+    const double lim = cmax + ext[j];
     cx[3 * m] = p0;
     cx[3 * m + 1] = p1;
     cx[3 * m + 2] = p2;
-    cvol[m] = v;
-    cR[m] = r;
-    cE[m] = e;
     cidx[m] = j;
-    if (metric)
-      for (int q = 0; q < 9; q++) cG[9 * m + q] = cG[9 * c + q];
     m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
   }
   return m;
@@ -692,7 +696,26 @@ void FixGSPHReference::store_partners(int i, int n)
   int *irow = pindex[i];
   double *brow = bgrad[i];
   double *nrow = store_shape ? nshape[i] : nullptr;
-  for (int c = 0; c < n; c++) {
+  // Which candidates have a zero gradient is random (a branch on it mispredicts): while
+  // c < mp_old the slot np <= c is inside the row, so every candidate is written there and
+  // kept by advancing the count; the rest go through the loop below, which can overflow
+  const int nfit = MIN(n, mp_old);
+  int c0 = 0;
+  for (; c0 < nfit; c0++) {
+    const double *b = &B[3 * c0];
+    const double nv = store_shape ? Nbuf[c0] : 0.0;
+    const int j = cidx[c0];
+    prow[np] = tag[j];
+    irow[np] = j;
+    double *bg = brow + 3 * np;
+    bg[0] = b[0];
+    bg[1] = b[1];
+    bg[2] = b[2];
+    if (nrow) nrow[np] = nv;
+    const bool nonzero = (b[0] != 0.0) | (b[1] != 0.0) | (b[2] != 0.0) | (nv != 0.0);
+    np += static_cast<int>((keep[c0] != 0) & nonzero);
+  }
+  for (int c = c0; c < n; c++) {
     const double *b = &B[3 * c];
     const double nv = store_shape ? Nbuf[c] : 0.0;
     if (!keep[c]) continue;

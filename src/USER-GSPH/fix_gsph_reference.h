@@ -95,9 +95,9 @@ class FixGSPHReference : public Fix {
   GSPH::SmoothingWork *work;
   std::vector<double> buf_B, buf_pb, buf_pn, buf_ext, buf_G;
   std::vector<int> buf_pj, buf_ovrow;
-  // candidates of the atom being built: relative positions, volumes, radii, extents, metrics,
+  // candidates of the atom being built: relative positions, volumes, radii, metrics,
   // local indices, shape values, kept flags; and its smoothing cell
-  std::vector<double> buf_cx, buf_cvol, buf_cR, buf_cE, buf_cG, buf_N;
+  std::vector<double> buf_cx, buf_cvol, buf_cR, buf_cG, buf_N;
   std::vector<int> buf_cidx;
   std::vector<char> buf_keep;
   GSPH::VoronoiCell buf_cell;
@@ -125,7 +125,7 @@ class FixGSPHReference : public Fix {
   void candidate_list(int);
   void build_atom(int);
   int gather_candidates(int, double &, bool);
-  GSPH::MLSNodes candidate_nodes(int) const;
+  GSPH::MLSNodes candidate_nodes(int);
   int scni_atom(int, int &, double, GSPH::MLSNodes &, double &);
   double scni_cell(int, int, double);
   int faces_reach_filter(int, double);

@@ -57,6 +57,7 @@ struct SmoothingWork::VoroScratch {
   std::vector<double> d2;           // squared distances of the candidates (scaled)
   std::vector<CutKey> near, far;    // cut planes of the first and the second stage
   std::vector<int> fidx;            // vertex indices of one face
+  std::vector<double> tri;          // area vector and e1 + e2 per fan triangle of one face
 };
 
 SmoothingWork::SmoothingWork() = default;
@@ -71,6 +72,19 @@ namespace {
   inline double cell_radius2(int dim, voro::voronoicell_neighbor &vc)
   {
     return 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0);
+  }
+
+  // whether the cuts go on at squared key distance kd: some vertex has kd < 4 r2 with r2 its
+  // cell_radius2 term (monotone in |v|^2, so this is kd < 4 cell_radius2 without the maximum)
+  inline bool cut_continues(int dim, const voro::voronoicell_neighbor &vc, double kd)
+  {
+    const double off = dim == 2 ? 1.0 : 0.0;
+    const double *w = vc.pts;
+    for (int i = 0; i < vc.p; ++i, w += 3) {
+      const double s = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+      if (kd < 4.0 * (0.25 * s - off)) return true;
+    }
+    return false;
   }
 
   // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
@@ -93,16 +107,15 @@ namespace {
       vs.far.resize(n);
     }
     double *d2 = vs.d2.data();
-    for (int j = 0; j < n; ++j) {
-      double d[3];
-      offset(j, d);
-      d2[j] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    }
     int nzero = 0;
     double d2min = std::numeric_limits<double>::infinity();
     for (int j = 0; j < n; ++j) {
-      nzero += static_cast<int>(d2[j] == 0.0);
-      d2min = std::min(d2min, d2[j] == 0.0 ? std::numeric_limits<double>::infinity() : d2[j]);
+      double d[3];
+      offset(j, d);
+      const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      d2[j] = r2;
+      nzero += static_cast<int>(r2 == 0.0);
+      d2min = std::min(d2min, r2 == 0.0 ? std::numeric_limits<double>::infinity() : r2);
     }
     if (nzero > 1 || d2min < COINCIDENT_TOL * COINCIDENT_TOL) return VORO_COINCIDENT;
 
@@ -129,11 +142,18 @@ namespace {
     }
 
     voro::voronoicell_neighbor &vc = vs.vc;
-    // applies the sorted keys until one is beyond the cell; false if that happened
+    // Applies the sorted keys until one is beyond the cell; false if that happened. The cuts
+    // stop at the first key kd >= 4 r2, r2 = the least cell radius so far; cuts only shrink
+    // the cell, so that is the current cell's radius. Instead of its full maximum after every
+    // plane, rmax2 (>= it) stops the cuts where it can, and otherwise a scan of the vertices
+    // that ends at the first one beyond kd (cut_continues) decides: the same stop.
     auto apply = [&](CutKey *k0, int nk, int &st) {
       std::sort(k0, k0 + nk);
+      bool fresh = true;    // rmax2 is the current cell's (no plane applied yet)
       for (int t = 0; t < nk; ++t) {
-        if (key_d2(k0[t], jbits) >= 4.0 * rmax2) return false;
+        const double kd = key_d2(k0[t], jbits);
+        if (kd >= 4.0 * rmax2) return false;
+        if (!fresh && !cut_continues(dim, vc, kd)) return false;
         const int j = static_cast<int>(k0[t] & ((std::uint64_t(1) << jbits) - 1));
         double d[3];
         offset(j, d);
@@ -141,8 +161,9 @@ namespace {
           st = VORO_DEGENERATE;
           return false;
         }
-        rmax2 = std::min(rmax2, cell_radius2(dim, vc));
+        fresh = false;
       }
+      if (!fresh) rmax2 = std::min(rmax2, cell_radius2(dim, vc));
       return true;
     };
     int st = VORO_OK;
@@ -206,6 +227,7 @@ namespace {
     const double na_scale = dim == 3 ? bound * bound : 0.5 * bound;
     double vol = 0.0;
     std::vector<int> &idx = vs.fidx;
+    std::vector<double> &tri = vs.tri;
     int **ed = vc.ed;
     const int *nu = vc.nu;
     auto cycle_up = [nu](int a, int q) {
@@ -248,18 +270,25 @@ namespace {
           a[1] = 0.5 * (e1[2] * e2[0] - e1[0] * e2[2]);
           a[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
         };
-        double e1[3], e2[3], a[3];
+        // pass 1 keeps each triangle's area vector and e1 + e2 for pass 2 (same values)
+        if ((int) tri.size() < 6 * ntri) tri.resize(6 * ntri);
+        double *tp = tri.data();
+        double e1[3], e2[3];
         for (int t = 0; t < ntri; ++t) {
+          double *a = tp + 6 * t;
           tri_area(t, e1, e2, a);
-          for (int c = 0; c < 3; ++c) A[c] += a[c];
+          for (int c = 0; c < 3; ++c) {
+            A[c] += a[c];
+            a[3 + c] = e1[c] + e2[c];
+          }
         }
         if (!(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] > 0.0)) continue;
         double S[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
         for (int t = 0; t < ntri; ++t) {
-          tri_area(t, e1, e2, a);
+          const double *a = tp + 6 * t;
           const double wt = a[0] * A[0] + a[1] * A[1] + a[2] * A[2];
           wsum += wt;
-          for (int c = 0; c < 3; ++c) S[c] += wt * (e1[c] + e2[c]);
+          for (int c = 0; c < 3; ++c) S[c] += wt * a[3 + c];
         }
         double C[3];
         for (int c = 0; c < 3; ++c) C[c] = 0.5 * v0[c] + S[c] / (3.0 * wsum);
