@@ -28,6 +28,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -412,8 +413,7 @@ void FixGSPHReference::build_atom(int i)
   npartner[i] = 0;
   if (pass.record) comp_off[i + 1] = comp_off[i];
   if (!(atom->mask[i] & groupbit)) return;
-  double rjmax = 0.0;
-  int n = gather_candidates(i, rjmax, pass.record);
+  int n = gather_candidates(i, pass.record);
   // SCNI fills the nodes after its reach filter
   GSPH::MLSNodes nodes{};
   if (integration != SCNI) nodes = candidate_nodes(n);
@@ -421,7 +421,7 @@ void FixGSPHReference::build_atom(int i)
   int status = 0;
   double wi = atom->vfrac[i];
   if (integration == SCNI) {
-    status = scni_atom(i, n, rjmax, nodes, wi);
+    status = scni_atom(i, n, nodes, wi);
   } else {
     status = GSPH::nodal_gradients(pass.dim, ORIGIN, nodes, atom->radius[i],
                                    reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
@@ -440,10 +440,10 @@ void FixGSPHReference::build_atom(int i)
 
 /* ----------------------------------------------------------------------
    all candidates of atom i within the search radius, i itself first, into buf_c*; returns
-   their number and (emax) their largest extent; rec: record the compact list entries
+   their number; rec: record the compact list entries
 ------------------------------------------------------------------------- */
 
-int FixGSPHReference::gather_candidates(int i, double &emax, bool rec)
+int FixGSPHReference::gather_candidates(int i, bool rec)
 {
   // The buffers are sized once and filled by index, every neighbour written and then kept
   // or not by advancing the count: a push_back per value, and a branch per neighbour that is
@@ -468,42 +468,56 @@ int FixGSPHReference::gather_candidates(int i, double &emax, bool rec)
   // locals, not the members: those are reloaded after every store
   const double c2 = pass.cut2, rc2 = pass.rc2;
   const int bit = groupbit;
-  const bool d3 = (pass.dim == 3);
   const int *mask = atom->mask;
   px[0] = px[1] = px[2] = 0.0;
   pi[0] = i;
   int m = 1, nzero = 0;
-  for (int jj = 0; jj < jnum; jj++) {
-    const int j = jlist[jj] & NEIGHMASK;
-    const double *xj = xx + 3 * static_cast<size_t>(j);
-    const double dx = xj[0] - xi0, dy = xj[1] - xi1;
-    const double dz = d3 ? xj[2] - xi2 : 0.0;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    px[3 * m] = dx;
-    px[3 * m + 1] = dy;
-    px[3 * m + 2] = dz;
-    pi[m] = j;
-    const int in = static_cast<int>((mask[j] & bit) != 0) & static_cast<int>(r2 < c2);
-    nzero += in & static_cast<int>(r2 == 0.0);
-    m += in;
-    if (rec) {
-      cj[mc] = j;
-      mc += static_cast<int>(r2 < rc2);
+  // the scan, compiled per dimension, recording and whether the group is all (every atom is
+  // in it: no mask load); the tests on these in the loop are a fifth of its instructions
+  auto scan = [&](auto d3c, auto recc, auto allc) {
+    constexpr bool d3 = decltype(d3c)::value, rc = decltype(recc)::value;
+    constexpr bool all = decltype(allc)::value;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *xj = xx + 3 * static_cast<size_t>(j);
+      const double dx = xj[0] - xi0, dy = xj[1] - xi1;
+      const double dz = d3 ? xj[2] - xi2 : 0.0;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      px[3 * m] = dx;
+      px[3 * m + 1] = dy;
+      px[3 * m + 2] = dz;
+      pi[m] = j;
+      const int in = static_cast<int>(all || (mask[j] & bit) != 0) & static_cast<int>(r2 < c2);
+      nzero += in & static_cast<int>(r2 == 0.0);
+      m += in;
+      if (rc) {
+        cj[mc] = j;
+        mc += static_cast<int>(r2 < rc2);
+      }
     }
-  }
+  };
+  using T = std::true_type;
+  using F = std::false_type;
+  const bool all = (bit == 1);    // group all has bit 1
+  if (pass.dim == 3 && !rec && all)
+    scan(T(), F(), T());
+  else if (pass.dim == 3 && !rec)
+    scan(T(), F(), F());
+  else if (pass.dim == 3)
+    scan(T(), T(), F());
+  else if (!rec)
+    scan(F(), F(), F());
+  else
+    scan(F(), T(), F());
   if (rec) comp_off[i + 1] = comp_off[i] + mc;
-  // only the largest extent here: volumes, radii and metrics are copied by candidate_nodes,
-  // after the SCNI path has dropped the candidates that cannot reach a face
-  const double *ext = buf_ext.data();
-  double e = 0.0;
-  for (int c = 0; c < m; c++) e = MAX(e, ext[pi[c]]);
+  // volumes, radii and metrics are copied by candidate_nodes, after the SCNI path has dropped
+  // the candidates that cannot reach a face; their largest extent is taken there as well
   if (nzero)
     for (int c = 1; c < m; c++)
       if (px[3 * c] * px[3 * c] + px[3 * c + 1] * px[3 * c + 1] + px[3 * c + 2] * px[3 * c + 2] ==
           0.0)
         error->one(FLERR, "GSPH atoms {} and {} coincide at the reference reset", atom->tag[i],
                    atom->tag[pi[c]]);
-  emax = e;
   return m;
 }
 
@@ -535,14 +549,14 @@ GSPH::MLSNodes FixGSPHReference::candidate_nodes(int n)
 }
 
 /* ----------------------------------------------------------------------
-   SCNI gradients of atom i from its n candidates (rjmax: their largest extent) into buf_B:
+   SCNI gradients of atom i from its n candidates into buf_B:
    returns the MLS status, the candidates kept (n, nodes) and the cell volume (wi)
 ------------------------------------------------------------------------- */
 
-int FixGSPHReference::scni_atom(int i, int &n, double rjmax, GSPH::MLSNodes &nodes, double &wi)
+int FixGSPHReference::scni_atom(int i, int &n, GSPH::MLSNodes &nodes, double &wi)
 {
-  const double cmax = scni_cell(i, n, rjmax);
-  n = faces_reach_filter(n, cmax);
+  const double cmax = scni_cell(i, n);
+  n = faces_reach_filter(i, n, cmax);
   nodes = candidate_nodes(n);
   int status = GSPH::scni_gradients(pass.dim, buf_cell, nodes, atom->radius[i],
                                     reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
@@ -554,10 +568,10 @@ int FixGSPHReference::scni_atom(int i, int &n, double rjmax, GSPH::MLSNodes &nod
 
 /* ----------------------------------------------------------------------
    smoothing cell of atom i (buf_cell) among its n candidates; returns the largest distance
-   of a face centroid from the atom, checked to keep every node covering one a candidate
+   of a face centroid from the atom
 ------------------------------------------------------------------------- */
 
-double FixGSPHReference::scni_cell(int i, int n, double rjmax)
+double FixGSPHReference::scni_cell(int i, int n)
 {
   const int dim = pass.dim;
   const tagint *tag = atom->tag;
@@ -575,26 +589,20 @@ double FixGSPHReference::scni_cell(int i, int n, double rjmax)
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);
-  // every node whose kernel covers a face centroid must be among the candidates
   double cmax = 0.0;
   for (const auto &f : cell.faces)
     cmax = MAX(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
-  if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
-    error->one(FLERR,
-               "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
-               "its quadrature points need neighbours beyond the search radius {}: raise "
-               "fix gsph/reference search (and pair_style gsph cutfactor)",
-               tag[i], cmax, rjmax, cutlist);
   return cmax;
 }
 
 /* ----------------------------------------------------------------------
    keep only the candidates whose kernel can reach a face centroid (within cmax): the MLS
    sums at every face then run over tens of nodes instead of the whole search sphere.
-   Returns how many of the n are kept, compacted to the front of buf_c*
+   Returns how many of the n are kept, compacted to the front of buf_c*; checks that every
+   node whose kernel covers a face centroid is among the candidates of atom i
 ------------------------------------------------------------------------- */
 
-int FixGSPHReference::faces_reach_filter(int n, double cmax)
+int FixGSPHReference::faces_reach_filter(int i, int n, double cmax)
 {
   // Every candidate is copied down and kept by advancing the count (kept at random: a
   // branch here mispredicts); only positions and indices, the rest follows in candidate_nodes
@@ -602,9 +610,11 @@ int FixGSPHReference::faces_reach_filter(int n, double cmax)
   int *cidx = buf_cidx.data();
   const double *ext = buf_ext.data();
   int m = 0;
+  double rjmax = 0.0;    // largest extent of all n (this loop reads them anyway)
   for (int c = 0; c < n; c++) {
     const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
     const int j = cidx[c];
+    rjmax = MAX(rjmax, ext[j]);
     const double lim = cmax + ext[j];
     cx[3 * m] = p0;
     cx[3 * m + 1] = p1;
@@ -612,6 +622,12 @@ int FixGSPHReference::faces_reach_filter(int n, double cmax)
     cidx[m] = j;
     m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
   }
+  if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
+    error->one(FLERR,
+               "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
+               "its quadrature points need neighbours beyond the search radius {}: raise "
+               "fix gsph/reference search (and pair_style gsph cutfactor)",
+               atom->tag[i], cmax, rjmax, cutlist);
   return m;
 }
 
@@ -624,8 +640,7 @@ int FixGSPHReference::faces_reach_filter(int n, double cmax)
 
 int FixGSPHReference::nodal_fallback(int i, int &n, GSPH::MLSNodes &nodes)
 {
-  double rjmax = 0.0;
-  n = gather_candidates(i, rjmax, false);
+  n = gather_candidates(i, false);
   nodes = candidate_nodes(n);
   buf_B.assign(3 * static_cast<size_t>(n), 0.0);
   int status = 0;
@@ -696,26 +711,7 @@ void FixGSPHReference::store_partners(int i, int n)
   int *irow = pindex[i];
   double *brow = bgrad[i];
   double *nrow = store_shape ? nshape[i] : nullptr;
-  // Which candidates have a zero gradient is random (a branch on it mispredicts): while
-  // c < mp_old the slot np <= c is inside the row, so every candidate is written there and
-  // kept by advancing the count; the rest go through the loop below, which can overflow
-  const int nfit = MIN(n, mp_old);
-  int c0 = 0;
-  for (; c0 < nfit; c0++) {
-    const double *b = &B[3 * c0];
-    const double nv = store_shape ? Nbuf[c0] : 0.0;
-    const int j = cidx[c0];
-    prow[np] = tag[j];
-    irow[np] = j;
-    double *bg = brow + 3 * np;
-    bg[0] = b[0];
-    bg[1] = b[1];
-    bg[2] = b[2];
-    if (nrow) nrow[np] = nv;
-    const bool nonzero = (b[0] != 0.0) | (b[1] != 0.0) | (b[2] != 0.0) | (nv != 0.0);
-    np += static_cast<int>((keep[c0] != 0) & nonzero);
-  }
-  for (int c = c0; c < n; c++) {
+  for (int c = 0; c < n; c++) {
     const double *b = &B[3 * c];
     const double nv = store_shape ? Nbuf[c] : 0.0;
     if (!keep[c]) continue;

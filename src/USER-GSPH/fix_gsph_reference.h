@@ -124,11 +124,11 @@ class FixGSPHReference : public Fix {
   void support_extents(int);
   void candidate_list(int);
   void build_atom(int);
-  int gather_candidates(int, double &, bool);
+  int gather_candidates(int, bool);
   GSPH::MLSNodes candidate_nodes(int);
-  int scni_atom(int, int &, double, GSPH::MLSNodes &, double &);
-  double scni_cell(int, int, double);
-  int faces_reach_filter(int, double);
+  int scni_atom(int, int &, GSPH::MLSNodes &, double &);
+  double scni_cell(int, int);
+  int faces_reach_filter(int, int, double);
   int nodal_fallback(int, int &, GSPH::MLSNodes &);
   void check_mls_status(int, int, int);
   void shape_values(int, const GSPH::MLSNodes &, int);
