@@ -417,7 +417,11 @@ void FixGSPHReference::build_atom(int i)
   // SCNI fills the nodes after its reach filter
   GSPH::MLSNodes nodes{};
   if (integration != SCNI) nodes = candidate_nodes(n);
-  buf_B.assign(3 * static_cast<size_t>(n), 0.0);
+  // scni_gradients zeroes the rows it fills itself (of the kept candidates only)
+  if (integration != SCNI)
+    buf_B.assign(3 * static_cast<size_t>(n), 0.0);
+  else if (buf_B.size() < 3 * static_cast<size_t>(n))
+    buf_B.resize(3 * static_cast<size_t>(n));
   int status = 0;
   double wi = atom->vfrac[i];
   if (integration == SCNI) {

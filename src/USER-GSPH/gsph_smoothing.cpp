@@ -29,18 +29,19 @@ namespace {
   // A candidate cut plane is sorted as one integer: the bits of its squared distance (a
   // positive double, so they order like the value) with the lowest mantissa bits replaced by
   // the candidate index. Ties within ~1e-13 relative go by index; one-word keys sort faster
-  // than (d2, j) pairs.
+  // than (d2, j) pairs. jmask = 2^jbits - 1 selects the index bits (a mask, not two shifts by a
+  // variable count: those are several uops each on x86).
   using CutKey = std::uint64_t;
-  inline CutKey cut_key(double d2, int j, int jbits)
+  inline CutKey cut_key(double d2, int j, CutKey jmask)
   {
     std::uint64_t b;
     std::memcpy(&b, &d2, sizeof b);
-    return ((b >> jbits) << jbits) | static_cast<std::uint64_t>(j);
+    return (b & ~jmask) | static_cast<std::uint64_t>(j);
   }
   // the key's distance, at most the exact one (used to stop the cuts: safe)
-  inline double key_d2(CutKey k, int jbits)
+  inline double key_d2(CutKey k, CutKey jmask)
   {
-    const std::uint64_t b = (k >> jbits) << jbits;
+    const std::uint64_t b = k & ~jmask;
     double d2;
     std::memcpy(&d2, &b, sizeof d2);
     return d2;
@@ -127,13 +128,14 @@ namespace {
     // Both lists are filled without branches (which candidates fall in is random).
     int jbits = 1;
     while ((1 << jbits) < n) ++jbits;
+    const CutKey jmask = (CutKey(1) << jbits) - 1;
     // a plane at distance d/2 can only cut the initial cell if d/2 < its radius
     const double d2cut = 4.0 * rmax2;
     const double T = std::min(d2cut, 4.5 * d2min);
     CutKey *nearp = vs.near.data(), *farp = vs.far.data();
     int nn = 0, nf = 0;
     for (int j = 0; j < n; ++j) {
-      const CutKey k = cut_key(d2[j], j, jbits);
+      const CutKey k = cut_key(d2[j], j, jmask);
       const bool pos = d2[j] > 0.0, in = d2[j] < T;
       nearp[nn] = k;
       farp[nf] = k;
@@ -151,10 +153,10 @@ namespace {
       std::sort(k0, k0 + nk);
       bool fresh = true;    // rmax2 is the current cell's (no plane applied yet)
       for (int t = 0; t < nk; ++t) {
-        const double kd = key_d2(k0[t], jbits);
+        const double kd = key_d2(k0[t], jmask);
         if (kd >= 4.0 * rmax2) return false;
         if (!fresh && !cut_continues(dim, vc, kd)) return false;
-        const int j = static_cast<int>(k0[t] & ((std::uint64_t(1) << jbits) - 1));
+        const int j = static_cast<int>(k0[t] & jmask);
         double d[3];
         offset(j, d);
         if (!vc.nplane(d[0], d[1], d[2], d2[j], j)) {
@@ -174,7 +176,7 @@ namespace {
     int m = 0;
     for (int t = 0; t < nf; ++t) {
       nearp[m] = farp[t];
-      m += static_cast<int>(key_d2(farp[t], jbits) < T2);
+      m += static_cast<int>(key_d2(farp[t], jmask) < T2);
     }
     apply(nearp, m, st);
     return st;
@@ -226,7 +228,9 @@ namespace {
     // 2D: a side face of the prism of height 2 (scaled) becomes an edge of unit thickness
     const double na_scale = dim == 3 ? bound * bound : 0.5 * bound;
     double vol = 0.0;
-    std::vector<int> &idx = vs.fidx;
+    // a face visits each vertex at most once: p slots, written without push_back's checks
+    if ((int) vs.fidx.size() < vc.p) vs.fidx.resize(vc.p);
+    int *idx = vs.fidx.data();
     std::vector<double> &tri = vs.tri;
     int **ed = vc.ed;
     const int *nu = vc.nu;
@@ -239,18 +243,17 @@ namespace {
         if (k < 0) continue;
         // walk the face: edges are marked visited by -1-k and restored below
         const int id = vc.ne[i][j];
-        idx.clear();
-        idx.push_back(i);
+        int cnt = 0;
+        idx[cnt++] = i;
         ed[i][j] = -1 - k;
         int l = cycle_up(ed[i][nu[i] + j], k);
         do {
-          idx.push_back(k);
+          idx[cnt++] = k;
           const int m = ed[k][l];
           ed[k][l] = -1 - m;
           l = cycle_up(ed[k][nu[k] + l], m);
           k = m;
         } while (k != i);
-        const int cnt = (int) idx.size();
         if (dim == 2 && (id == WALL_ZMIN || id == WALL_ZMAX)) continue;
         if (cnt < 3) continue;
 
