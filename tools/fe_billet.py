@@ -127,16 +127,15 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
     while strain < strain_end - 1e-12 and step > 1e-4:
         target = min(strain + step, strain_end)
         trial = u.copy()
-        # predictor: scale the last increment's shape to the new platen position
+        # start from the last converged state with the platen moved to its new position
         trial[top_y] = -target * h
         ok = False
         for _ in range(30):
-            w = {"u": basis.interpolate(trial)}
-            jac = np.array(kinematics(w)[1])
-            if not (jac > 0).all():
+            ut = basis.interpolate(trial)
+            if not (np.array(kinematics({"u": ut})[1]) > 0).all():
                 break
-            K = asm(tangent, basis, u=basis.interpolate(trial))
-            r = asm(residual, basis, u=basis.interpolate(trial))
+            K = asm(tangent, basis, u=ut)
+            r = asm(residual, basis, u=ut)
             du = lin_solve(*condense(K, -r, D=fixed))
             trial += du
             if np.linalg.norm(du) < 1e-10 * max(1.0, np.linalg.norm(trial)):
