@@ -414,19 +414,17 @@ void FixGSPHReference::build_atom(int i)
   if (pass.record) comp_off[i + 1] = comp_off[i];
   if (!(atom->mask[i] & groupbit)) return;
   int n = gather_candidates(i, pass.record);
-  // SCNI fills the nodes after its reach filter
   GSPH::MLSNodes nodes{};
-  if (integration != SCNI) nodes = candidate_nodes(n);
-  // scni_gradients zeroes the rows it fills itself (of the kept candidates only)
-  if (integration != SCNI)
-    buf_B.assign(3 * static_cast<size_t>(n), 0.0);
-  else if (buf_B.size() < 3 * static_cast<size_t>(n))
-    buf_B.resize(3 * static_cast<size_t>(n));
   int status = 0;
   double wi = atom->vfrac[i];
   if (integration == SCNI) {
+    // scni_atom fills the nodes after its reach filter; scni_gradients zeroes the rows of B
+    // it fills itself (of the kept candidates only)
+    if (buf_B.size() < 3 * static_cast<size_t>(n)) buf_B.resize(3 * static_cast<size_t>(n));
     status = scni_atom(i, n, nodes, wi);
   } else {
+    nodes = candidate_nodes(n);
+    buf_B.assign(3 * static_cast<size_t>(n), 0.0);
     status = GSPH::nodal_gradients(pass.dim, ORIGIN, nodes, atom->radius[i],
                                    reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
   }

@@ -54,6 +54,26 @@ namespace {
     return r2;
   }
 
+  // squared distance of node j of the screening copy (xs, ys, zs) from p
+  template <int D>
+  inline double screen_r2(const double *xs, const double *ys, const double *zs, int j,
+                          const double p[3])
+  {
+    const double dx = xs[j] - p[0], dy = ys[j] - p[1];
+    double r2 = dx * dx + dy * dy;
+    if (D == 3) {
+      const double dz = zs[j] - p[2];
+      r2 += dz * dz;
+    }
+    return r2;
+  }
+
+  // index of entry (a, e), a <= e, of an NB x NB upper triangle stored row by row
+  template <int NB> inline int triangle_index(int a, int e)
+  {
+    return a * (2 * NB - a + 1) / 2 + e - a;
+  }
+
   // W independent values that go through the same arithmetic, one per lane: with W = 2 the
   // compiler turns each operation into one SSE2 instruction (sqrt and division are correctly
   // rounded either way, so every lane gets the bits of the scalar code)
@@ -316,15 +336,7 @@ namespace {
         // the same distances from the coordinate arrays, in a loop the compiler vectorizes
         double b2[BLOCK];
         const double *xs = nodes.xs, *ys = xs + n, *zs = ys + n;
-        for (int j = j0; j < j1; ++j) {
-          const double dx = xs[j] - p[0], dy = ys[j] - p[1];
-          double r2 = dx * dx + dy * dy;
-          if (D == 3) {
-            const double dz = zs[j] - p[2];
-            r2 += dz * dz;
-          }
-          b2[j - j0] = r2;
-        }
+        for (int j = j0; j < j1; ++j) b2[j - j0] = screen_r2<D>(xs, ys, zs, j, p);
         for (int j = j0; j < j1; ++j) {
           const double r2 = b2[j - j0];
           cand[nc] = j;
@@ -531,22 +543,9 @@ namespace {
       const int f = pairs[2 * ip], g = pairs[2 * ip + 1];
       // the points in locals: the stores below could alias p as far as the compiler knows
       const double pf[3] = {p[f][0], p[f][1], p[f][2]}, pg[3] = {p[g][0], p[g][1], p[g][2]};
+      for (int j = 0; j < n; ++j) d2a[j] = screen_r2<D>(xs, ys, zs, j, pf);
       for (int j = 0; j < n; ++j) {
-        const double dx = xs[j] - pf[0], dy = ys[j] - pf[1];
-        double r2 = dx * dx + dy * dy;
-        if (D == 3) {
-          const double dz = zs[j] - pf[2];
-          r2 += dz * dz;
-        }
-        d2a[j] = r2;
-      }
-      for (int j = 0; j < n; ++j) {
-        const double dx = xs[j] - pg[0], dy = ys[j] - pg[1];
-        double r2 = dx * dx + dy * dy;
-        if (D == 3) {
-          const double dz = zs[j] - pg[2];
-          r2 += dz * dz;
-        }
+        const double r2 = screen_r2<D>(xs, ys, zs, j, pg);
         d2b[j] = r2;
         dmn[j] = d2a[j] < r2 ? d2a[j] : r2;    // j covers either point if dmn < R^2
       }
@@ -555,15 +554,13 @@ namespace {
         cand[nc] = j;
         nc += static_cast<int>(dmn[j] < rr[j]);
       }
-      // weights V_J kernel_w(s) at both points, 0 where the node does not cover one (kernel_w
-      // for 0 <= s without its branches; a weight that rounds to <= 0 is dropped as there)
+      // weights V_J kernel_w(s) at both points, 0 where the node does not cover one (kernel_w's
+      // polynomial without its branches; a weight that rounds to <= 0 is dropped as there)
       for (int t = 0; t < nc; ++t) {
         const int j = cand[t];
         const Lanes<2> r2 = lanes_pair(d2a[j], d2b[j]);
         const Lanes<2> sv = lanes_sqrt(r2) * lanes_of<2>(ir[j]);
-        const Lanes<2> s2 = sv * sv;
-        const Lanes<2> wk = lanes_of<2>(1.0) +
-            s2 * (lanes_of<2>(-6.0) + sv * (lanes_of<2>(8.0) - lanes_of<2>(3.0) * sv));
+        const Lanes<2> wk = kernel_w_poly(sv, lanes_of<2>);
         const Lanes<2> ph = lanes_cover(lanes_of<2>(nodes.vol[j]) * wk, r2, rr[j], sv);
         pha[t] = lane(ph, 0);
         phb[t] = lane(ph, 1);
@@ -596,7 +593,7 @@ namespace {
       mom.store(m);
       for (int a = 0; a < NB; ++a)
         for (int e = a; e < NB; ++e) {
-          const int u = a * (2 * NB - a + 1) / 2 + e - a;
+          const int u = triangle_index<NB>(a, e);
           w.mom[u * np + f] = lane(m[a][e], 0);
           w.mom[u * np + g] = lane(m[a][e], 1);
         }
@@ -612,7 +609,7 @@ namespace {
       double rc[2];
       for (int a = 0; a < NB; ++a)
         for (int e = a; e < NB; ++e) {
-          const int u = a * (2 * NB - a + 1) / 2 + e - a;
+          const int u = triangle_index<NB>(a, e);
           m[a][e] = lanes_pair(mo[u * np + f], mo[u * np + g]);
         }
       moment_inverse<NB, 2>(m, Minv, rc);

@@ -70,21 +70,22 @@ namespace {
 
   // squared cell radius in the scaled frame from voro++'s 4 |v|^2 (it stores doubled vertex
   // coordinates); in 2D every vertex has z = +-1
+  inline double radius2_of(int dim, double s4)    // s4 = voro++'s 4 |v|^2
+  {
+    return 0.25 * s4 - (dim == 2 ? 1.0 : 0.0);
+  }
   inline double cell_radius2(int dim, voro::voronoicell_neighbor &vc)
   {
-    return 0.25 * vc.max_radius_squared() - (dim == 2 ? 1.0 : 0.0);
+    return radius2_of(dim, vc.max_radius_squared());
   }
 
   // whether the cuts go on at squared key distance kd: some vertex has kd < 4 r2 with r2 its
-  // cell_radius2 term (monotone in |v|^2, so this is kd < 4 cell_radius2 without the maximum)
+  // radius2_of (monotone in |v|^2, so this is kd < 4 cell_radius2 without the maximum)
   inline bool cut_continues(int dim, const voro::voronoicell_neighbor &vc, double kd)
   {
-    const double off = dim == 2 ? 1.0 : 0.0;
     const double *w = vc.pts;
-    for (int i = 0; i < vc.p; ++i, w += 3) {
-      const double s = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-      if (kd < 4.0 * (0.25 * s - off)) return true;
-    }
+    for (int i = 0; i < vc.p; ++i, w += 3)
+      if (kd < 4.0 * radius2_of(dim, w[0] * w[0] + w[1] * w[1] + w[2] * w[2])) return true;
     return false;
   }
 
@@ -510,7 +511,12 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
   }
 
   int worst = MLS_OK;
-  double bad = 0.0;
+  double bad = 0.0;    // distance of the farthest failing face centroid
+  auto note_bad = [&](const double c[3]) {
+    double r2 = 0.0;
+    for (int k = 0; k < dim; ++k) r2 += (c[k] - cell.x0[k]) * (c[k] - cell.x0[k]);
+    bad = std::max(bad, std::sqrt(r2));
+  };
   if (!nodes.G) {
     // isotropic kernels: all faces in one batched call (same bits as one mls_shape per face)
     const int nf = (int) cell.faces.size();
@@ -530,10 +536,7 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
                                  work.qrcond.data(), work.rcond_min, work.batch);
     for (int f = 0; f < nf; ++f) {
       work.rcond_worst = std::min(work.rcond_worst, work.qrcond[f]);
-      if (work.qstatus[f] == MLS_OK) continue;
-      double r2 = 0.0;
-      for (int k = 0; k < dim; ++k) r2 += (pc[f][k] - cell.x0[k]) * (pc[f][k] - cell.x0[k]);
-      bad = std::max(bad, std::sqrt(r2));
+      if (work.qstatus[f] != MLS_OK) note_bad(pc[f]);
     }
   } else
     for (const CellFace &f : cell.faces) {
@@ -544,9 +547,7 @@ int scni_gradients(int dim, const VoronoiCell &cell, const MLSNodes &nodes, doub
       work.rcond_worst = std::min(work.rcond_worst, rc);
       if (st != MLS_OK) {
         worst = std::max(worst, st);
-        double r2 = 0.0;
-        for (int k = 0; k < dim; ++k) r2 += (f.c[k] - cell.x0[k]) * (f.c[k] - cell.x0[k]);
-        bad = std::max(bad, std::sqrt(r2));
+        note_bad(f.c);
         continue;
       }
       if (worst != MLS_OK) continue;
