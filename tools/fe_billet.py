@@ -95,8 +95,7 @@ def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
         u[0::2] = (a - 1.0) * basis.doflocs[0, 0::2]
         u[1::2] = (l - 1.0) * basis.doflocs[1, 1::2]
         K = asm(m["tangent"], basis, u=basis.interpolate(u))
-        Kc = condense(K, D=m["fixed"], expand=False)
-        Kc = Kc[0] if isinstance(Kc, tuple) else Kc
+        Kc = condense(K, D=m["fixed"], expand=False)    # the matrix alone (no right-hand side)
         return float(np.linalg.eigvalsh(Kc.toarray())[0])
 
     ss = np.linspace(lo, hi, 21)
@@ -129,7 +128,7 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
         trial = u.copy()
         # start from the last converged state with the platen moved to its new position
         trial[top_y] = -target * h
-        ok = False
+        ok, Jq = False, None
         for _ in range(30):
             ut = basis.interpolate(trial)
             if not (np.array(kinematics({"u": ut})[1]) > 0).all():
@@ -149,7 +148,7 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
         r = asm(residual, basis, u=basis.interpolate(u))
         # quarter model: the platen force on half the width; x2 for the whole platen
         force = -2.0 * float(r[top_y].sum())
-        Jmin = float(np.array(kinematics({"u": basis.interpolate(u)})[1]).min())
+        Jmin = float(Jq.min())    # of the converged state, checked above
         gap = h * (1.0 - strain)
         ys = y0_side + u[side_y]
         # a side node at or beyond the platen plane: the surface has folded onto it (no

@@ -401,6 +401,14 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
     std::vector<std::array<double, 3>> wt;
     for (size_t f = 0; f < pts.size(); ++f) wt.push_back({u(gen), u(gen), u(gen)});
     MLSBatchWork work;
+    // the first np points of pts, weights wt, into B
+    auto accumulate = [&](int np, std::vector<std::array<double, 3>> &B, std::vector<int> &st,
+                          std::vector<double> &rc) {
+      return mls_shape_accumulate(dim, np, reinterpret_cast<const double(*)[3]>(pts.data()),
+                                  reinterpret_cast<const double(*)[3]>(wt.data()), nodes, c.R[0],
+                                  reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
+                                  1e-10, work);
+    };
     for (int np : {1, 2, 7, (int) pts.size()}) {
       std::vector<std::array<double, 3>> Bref(n, {0.0, 0.0, 0.0}), B(n, {0.0, 0.0, 0.0});
       std::vector<double> N(n), rcref(np), rc(np);
@@ -411,11 +419,7 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
         for (int j = 0; j < n; ++j)
           for (int a = 0; a < 3; ++a) Bref[j][a] += N[j] * wt[f][a];
       }
-      ASSERT_EQ(mls_shape_accumulate(dim, np, reinterpret_cast<const double(*)[3]>(pts.data()),
-                                     reinterpret_cast<const double(*)[3]>(wt.data()), nodes, c.R[0],
-                                     reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
-                                     1e-10, work),
-                MLS_OK);
+      ASSERT_EQ(accumulate(np, B, st, rc), MLS_OK);
       for (int f = 0; f < np; ++f) {
         EXPECT_EQ(st[f], MLS_OK);
         EXPECT_EQ(rc[f], rcref[f]);
@@ -430,11 +434,7 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
     std::vector<std::array<double, 3>> B(n, {0.5, 0.5, 0.5});
     std::vector<double> rc(np, -1.0);
     std::vector<int> st(np, -1);
-    EXPECT_EQ(mls_shape_accumulate(dim, np, reinterpret_cast<const double(*)[3]>(pts.data()),
-                                   reinterpret_cast<const double(*)[3]>(wt.data()), nodes, c.R[0],
-                                   reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
-                                   1e-10, work),
-              MLS_TOO_FEW);
+    EXPECT_EQ(accumulate(np, B, st, rc), MLS_TOO_FEW);
     for (int f = 0; f < np; ++f) {
       EXPECT_EQ(st[f], f == 3 ? MLS_TOO_FEW : MLS_OK) << f;
       if (f == 3)
