@@ -196,6 +196,24 @@ namespace {
     return VORO_OK;
   }
 
+  // whether every vertex of the cell lies in the parallelepiped {x : |G x|_inf <= 1} (to 1e-9).
+  // voro++'s nplane finds the part of the cell above a plane by walking up from one vertex;
+  // on a cell crowded with the near-coincident vertices of a distorted lattice that walk can
+  // stop short and report no cut, so the cuts that must happen are checked.
+  bool within_parallelepiped(int dim, const double *G, double bound,
+                             const voro::voronoicell_neighbor &vc)
+  {
+    for (int k = 0; k < dim; ++k) {
+      const double g0 = G[3 * k] * bound, g1 = G[3 * k + 1] * bound;
+      const double g2 = dim == 3 ? G[3 * k + 2] * bound : 0.0;
+      for (int i = 0; i < vc.p; ++i) {
+        const double *w = vc.pts + 3 * i;    // doubled coordinates
+        if (std::fabs(0.5 * (w[0] * g0 + w[1] * g1 + w[2] * g2)) > 1.0 + 1.0e-9) return false;
+      }
+    }
+    return true;
+  }
+
   // whether a face of the cell still belongs to its initial bound (a wall, id < 0; in 2D the
   // z walls of the prism do not count): ne[i][j] is the face clockwise from edge j of vertex i,
   // so every face shows up there
@@ -351,7 +369,9 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   // that follows the material at free surfaces
   double rmax2 = dim;    // half-diagonal of the box (xy only in 2D)
   if (G) {
-    if (cut_parallelepiped(dim, G, bound, vc) != VORO_OK) return VORO_DEGENERATE;
+    if (cut_parallelepiped(dim, G, bound, vc) != VORO_OK ||
+        !within_parallelepiped(dim, G, bound, vc))
+      return VORO_DEGENERATE;
     rmax2 = std::min(rmax2, cell_radius2(dim, vc));
   }
   st = cut_bisectors(dim, xi, n, xj, 1.0 / bound, rmax2, vs);
@@ -461,7 +481,9 @@ namespace {
       if (surface) *surface = true;
       double Gt[9];
       for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
-      if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK) return VORO_DEGENERATE;
+      if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK ||
+          !within_parallelepiped(dim, Gt, box, vc))
+        return VORO_DEGENERATE;
     }
     return cell_geometry(dim, xi, box, vs, cell);
   }
@@ -474,7 +496,8 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   double box = 0.0;
   const int st = deformed_fast(dim, xi, n, xj, Finv, half, cell, work, surface, &box);
   // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
-  // medium Taylor bar at its first reset): redo such a cell the plain way
+  // medium Taylor bar at its first reset), or voro++ can miss a tight plane altogether (a
+  // surface cell of a vibrating 16^3 block, half again too large): redo such a cell the plain way
   if (st == VORO_DEGENERATE && box > 0.0)
     return deformed_two_pass(dim, xi, n, xj, Finv, half, box, cell, work, surface);
   return st;

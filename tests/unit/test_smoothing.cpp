@@ -4,6 +4,8 @@
 
 #include "gsph_smoothing.h"
 
+#include "data_missed_plane.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -419,6 +421,28 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
       }
       EXPECT_GT(nsurface, 0);
       EXPECT_LT(nsurface, c.size());
+    }
+}
+
+// A recorded surface cell on which voro++ reported the tight -x plane cut without cutting:
+// the cell must come back inside its tight parallelepiped, with about the lattice volume
+// (it came back with 1.50e-9 instead of 1.0e-9 m^3 and blew the block up at that reset).
+TEST(Voronoi, DeformedCellMissedTightPlane)
+{
+  const double xi[3] = {0.0, 0.0, 0.0};
+  VoronoiCell cell;
+  SmoothingWork work;
+  bool surface = false;
+  ASSERT_EQ(voronoi_cell_deformed(3, xi, MissedPlane::N, MissedPlane::X, MissedPlane::FINV,
+                                  MissedPlane::HALF, cell, work, &surface),
+            VORO_OK);
+  EXPECT_TRUE(surface);
+  EXPECT_NEAR(cell.volume, 1.0e-9, 0.02e-9);
+  for (const CellFace &f : cell.faces)
+    for (int k = 0; k < 3; ++k) {
+      double y = 0.0;
+      for (int b = 0; b < 3; ++b) y += MissedPlane::FINV[3 * k + b] * f.c[b];
+      EXPECT_LE(std::fabs(y), MissedPlane::HALF * (1.0 + 1e-9));
     }
 }
 
