@@ -57,6 +57,7 @@ struct SmoothingWork::VoroScratch {
   voro::voronoicell_neighbor vc;
   std::vector<double> d2;           // squared distances of the candidates (scaled)
   std::vector<CutKey> near, far;    // cut planes of the first and the second stage
+  std::vector<int> cut;             // candidates whose bisectors were applied
   std::vector<int> fidx;            // vertex indices of one face
   std::vector<double> tri;          // area vector and e1 + e2 per fan triangle of one face
 };
@@ -164,23 +165,41 @@ namespace {
           st = VORO_DEGENERATE;
           return false;
         }
+        vs.cut.push_back(j);
         fresh = false;
       }
       if (!fresh) rmax2 = std::min(rmax2, cell_radius2(dim, vc));
       return true;
     };
+    // the cut must have happened: no vertex beyond an applied bisector by more than 1e-3 (a
+    // thousandth of the scaled cell; voro++ leaves slivers of 1e-4 at near-degenerate
+    // vertices, harmless, but its walk can also stop short and skip a real cut)
+    auto verify = [&]() {
+      for (const int j : vs.cut) {
+        double d[3];
+        offset(j, d);
+        const double lim2 = 1.0e-6 * d2[j];
+        for (int i = 0; i < vc.p; ++i) {
+          const double *w = vc.pts + 3 * i;    // doubled coordinates
+          const double e = 0.5 * (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] - d2[j]);
+          if (e > 0.0 && e * e > lim2) return VORO_DEGENERATE;
+        }
+      }
+      return VORO_OK;
+    };
+    vs.cut.clear();
     int st = VORO_OK;
-    if (!apply(nearp, nn, st) || nf == 0) return st;
+    if (!apply(nearp, nn, st) || nf == 0) return st == VORO_OK ? verify() : st;
     // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
     const double T2 = 4.0 * rmax2;
-    if (T >= T2) return VORO_OK;
+    if (T >= T2) return verify();
     int m = 0;
     for (int t = 0; t < nf; ++t) {
       nearp[m] = farp[t];
       m += static_cast<int>(key_d2(farp[t], jmask) < T2);
     }
     apply(nearp, m, st);
-    return st;
+    return st == VORO_OK ? verify() : st;
   }
 
   // Cuts by the parallelepiped {x : |G x|_inf <= 1} (G row-major, scaled frame), wall ids
