@@ -14,7 +14,11 @@ as a fraction of the gap), and the strain at which the tangent of the frictionle
 turns singular along the exact homogeneous solution (the discrete surface bifurcation).
 
     .venv/bin/python tools/fe_billet.py [--n 16] [--critical 4 8 16]
-        [--out examples/billet/fe_reference.json]     (about 5 min)
+        [--out examples/billet/fe_reference.json]     (about 6 min)
+
+It also solves the sticking billet held half a particle spacing inside its ends, as the
+particle runs' walls hold it (at the centres of their end rows), for each particle resolution
+(inset_force_strain): that separates the error of holding the rows there from the rest.
 """
 import argparse
 import json
@@ -25,18 +29,21 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from gsph.billet import E, NU, L  # noqa: E402
+from gsph.billet import E, NU, L, RESOLUTIONS  # noqa: E402
 
 
-def _model(n, slip=False):
-    """Mesh, basis, forms and boundary dofs of the quarter model."""
+def _model(n, slip=False, inset=0.0):
+    """Mesh, basis, forms and boundary dofs of the quarter model; inset: the platen holds the
+    billet that far inside each end (the particle runs hold their end rows at their centres,
+    half a spacing in), so the deformable height is L - 2 inset."""
     from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, LinearForm, MeshTri
     from skfem.helpers import ddot, grad
 
     mu = E / (2 * (1 + NU))
     lam = E * NU / ((1 + NU) * (1 - 2 * NU))
     h = 0.5 * L
-    mesh = MeshTri.init_tensor(np.linspace(0, h, n + 1), np.linspace(0, h, n + 1))
+    hy = h - inset
+    mesh = MeshTri.init_tensor(np.linspace(0, h, n + 1), np.linspace(0, hy, n + 1))
     basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
 
     def kinematics(w):
@@ -68,13 +75,13 @@ def _model(n, slip=False):
     # all dofs of the boundary facets (vertices and, for P2, edge midpoints)
     left = dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")
     bottom = dofs(lambda x: np.isclose(x[1], 0.0)).all("u^2")
-    top = dofs(lambda x: np.isclose(x[1], h))
+    top = dofs(lambda x: np.isclose(x[1], hy))
     top_x, top_y = top.all("u^1"), top.all("u^2")
     # slip: frictionless platen (u_x free), the check against the exact solution
     fixed = np.unique(np.concatenate([left, bottom, top_y] + ([] if slip else [top_x])))
     side_y = dofs(lambda x: np.isclose(x[0], h)).all("u^2")
-    side_y = side_y[basis.doflocs[1, side_y] < h - 1e-9]    # not the corner itself
-    return dict(h=h, mesh=mesh, basis=basis, kinematics=kinematics, residual=residual,
+    side_y = side_y[basis.doflocs[1, side_y] < hy - 1e-9]    # not the corner itself
+    return dict(h=h, hy=hy, mesh=mesh, basis=basis, kinematics=kinematics, residual=residual,
                 tangent=tangent, top_y=top_y, fixed=fixed, side_y=side_y)
 
 
@@ -111,11 +118,12 @@ def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
     return 0.5 * (a_ + b_)
 
 
-def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
+def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0):
+    """Platen force against the average strain of the whole billet (platen travel / L)."""
     from skfem import asm, condense, solve as lin_solve
 
-    m = _model(n, slip)
-    h, basis, kinematics = m["h"], m["basis"], m["kinematics"]
+    m = _model(n, slip, inset)
+    h, hy, basis, kinematics = m["h"], m["hy"], m["basis"], m["kinematics"]
     residual, tangent, top_y, fixed = m["residual"], m["tangent"], m["top_y"], m["fixed"]
     side_y, mesh = m["side_y"], m["mesh"]
     y0_side = basis.doflocs[1, side_y]
@@ -149,7 +157,7 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False):
         # quarter model: the platen force on half the width; x2 for the whole platen
         force = -2.0 * float(r[top_y].sum())
         Jmin = float(Jq.min())    # of the converged state, checked above
-        gap = h * (1.0 - strain)
+        gap = hy - h * strain    # platen plane (of the held material)
         ys = y0_side + u[side_y]
         # a side node at or beyond the platen plane: the surface has folded onto it (no
         # contact here, so the solution is not valid beyond)
@@ -175,6 +183,16 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "examples/billet/fe_reference.json"))
     a = ap.parse_args()
     res = solve(a.n)
+    # the particle runs' sticking walls hold the end rows at their centres, half a spacing
+    # inside the ends: the same billet held there, per particle resolution, up to its fold
+    res["inset_force_strain"] = {}
+    for name, rows in RESOLUTIONS.items():
+        r = solve(a.n, strain_end=0.2, verbose=False, inset=0.5 * L / rows)
+        res["inset_force_strain"][name] = {"inset": 0.5 * L / rows,
+                                           "fold_onto_platen_at": r["fold_onto_platen_at"],
+                                           "force_strain": r["force_strain"]}
+        print(f"held {0.5 * L / rows:.5f} inside the ends ({name}): side surface through the "
+              f"platen plane from {r['fold_onto_platen_at']:.3f}", flush=True)
     res["frictionless_critical_strain"] = {}
     for n in a.critical:
         res["frictionless_critical_strain"][str(n)] = homogeneous_critical_strain(n)

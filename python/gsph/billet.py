@@ -168,8 +168,14 @@ variable force equal c_pv[2]*lx"""
         else:
             write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
             cut = 6.0
+            # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
+            # equilibrium (virial theorem) and free of the held rows' impulses
             walls = f"""fix bot all gsph/wall y lo 0.0 vel {v} {platen}
-fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}"""
+fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}
+compute pst all property/atom syy vol
+variable sv atom c_pst[1]*c_pst[2]
+compute svs all reduce sum v_sv
+variable fvir equal -c_svs/(f_top[4]-f_bot[4])"""
             fcol = "$(f_top[2])"
             integ_cmd = f"fix int all gsph/integrate cfl {cfl}"
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
@@ -202,7 +208,7 @@ group edge id 1:{n}
 variable xx atom x*x
 compute edge edge reduce ave x v_xx
 variable edge equal sqrt(abs(c_edge[2]-c_edge[1]*c_edge[1]))/{dx:.12g}
-fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge"
+fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge){"" if symmetric else " $(v_fvir)"}" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge{"" if symmetric else " fvir"}"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 compute pJ all property/atom J

@@ -92,10 +92,13 @@ def test_surface_moduli_are_the_derivatives_of_the_package_stress():
 def test_sticking_billet_force_against_finite_elements(tmp_path):
     """Sticking platens: the platen force of the medium billet against the finite-element
     reference (examples/billet/fe_reference.json, tools/fe_billet.py; 16 vs 8 elements per
-    quarter side differ by under 2 % here), from 0.05 to 0.16, before the finite-element side
+    quarter side differ by under 2 % here), from 0.05 to 0.145, before the finite-element side
     surface reaches the platen plane. The wall reaction of the particle run oscillates by about
     20 % from sample to sample, so the test takes the mean ratio over the range. Measured:
-    +8.8 % (coarse +16.5 %, fine +5.2 %: the excess falls with the spacing)."""
+    +10.8 % (coarse +18.1 %, fine +5.4 %: the excess falls with the spacing).
+    Most of it is where the walls hold the billet: at the centres of its end rows, half a
+    spacing inside its ends. The force from the stresses (fvir, -sum sigma_yy V / gap) against
+    the finite elements of the billet held there is +3.1 % (coarse +5.0 %, fine +1.4 %)."""
     pytest.importorskip("lammps")
     fe = json.loads((ROOT / "examples/billet/fe_reference.json").read_text())
     ref = np.array(fe["force_strain"])
@@ -105,7 +108,17 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
                     "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
                    capture_output=True, text=True, timeout=600)
     fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
-    m = (fs[:, 0] >= 0.05) & (fs[:, 0] <= 0.16)
+    m = (fs[:, 0] >= 0.05) & (fs[:, 0] <= 0.145)
     assert m.sum() >= 20
     ratio = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
     assert abs(ratio.mean() - 1.0) < 0.15, ratio.mean()
+    held = fe["inset_force_strain"]["medium"]
+    assert held["fold_onto_platen_at"] >= 0.145
+    ref_h = np.array(held["force_strain"])
+    lines = (out / "table.txt").read_text().splitlines()
+    names = lines[0].lstrip("# ").split()
+    tab = np.array([[float(v) for v in ln.split()] for ln in lines[1:] if ln.strip()])
+    strain, fvir = tab[:, names.index("strain")], tab[:, names.index("fvir")]
+    m = (strain >= 0.05) & (strain <= 0.145)
+    ratio_h = fvir[m] / np.interp(strain[m], ref_h[:, 0], ref_h[:, 1])
+    assert abs(ratio_h.mean() - 1.0) < 0.05, ratio_h.mean()
