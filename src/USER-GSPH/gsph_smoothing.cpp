@@ -57,7 +57,6 @@ struct SmoothingWork::VoroScratch {
   voro::voronoicell_neighbor vc;
   std::vector<double> d2;           // squared distances of the candidates (scaled)
   std::vector<CutKey> near, far;    // cut planes of the first and the second stage
-  std::vector<int> cut;             // candidates whose bisectors were applied
   std::vector<int> fidx;            // vertex indices of one face
   std::vector<double> tri;          // area vector and e1 + e2 per fan triangle of one face
 };
@@ -88,6 +87,22 @@ namespace {
     for (int i = 0; i < vc.p; ++i, w += 3)
       if (kd < 4.0 * radius2_of(dim, w[0] * w[0] + w[1] * w[1] + w[2] * w[2])) return true;
     return false;
+  }
+
+  // whether no vertex of the cell lies beyond the plane x . d = d2 / 2 by more than 1e-3 of
+  // the scaled cell. voro++'s nplane finds what a plane cuts off by walking up from one vertex;
+  // among the near-coincident vertices of a distorted lattice that walk can stop short and
+  // report no cut, which leaves the vertex count as it was: such cuts are checked here
+  // (voro++ also leaves slivers of ~1e-4 at those vertices, harmless, which pass).
+  inline bool below_plane(const voro::voronoicell_neighbor &vc, const double d[3], double d2)
+  {
+    const double lim2 = 1.0e-6 * d2;
+    for (int i = 0; i < vc.p; ++i) {
+      const double *w = vc.pts + 3 * i;    // doubled coordinates
+      const double e = 0.5 * (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] - d2);
+      if (e > 0.0 && e * e > lim2) return false;
+    }
+    return true;
   }
 
   // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
@@ -161,45 +176,28 @@ namespace {
         const int j = static_cast<int>(k0[t] & jmask);
         double d[3];
         offset(j, d);
-        if (!vc.nplane(d[0], d[1], d[2], d2[j], j)) {
+        const int p0 = vc.p;
+        if (!vc.nplane(d[0], d[1], d[2], d2[j], j) || (vc.p == p0 && !below_plane(vc, d, d2[j]))) {
           st = VORO_DEGENERATE;
           return false;
         }
-        vs.cut.push_back(j);
         fresh = false;
       }
       if (!fresh) rmax2 = std::min(rmax2, cell_radius2(dim, vc));
       return true;
     };
-    // the cut must have happened: no vertex beyond an applied bisector by more than 1e-3 (a
-    // thousandth of the scaled cell; voro++ leaves slivers of 1e-4 at near-degenerate
-    // vertices, harmless, but its walk can also stop short and skip a real cut)
-    auto verify = [&]() {
-      for (const int j : vs.cut) {
-        double d[3];
-        offset(j, d);
-        const double lim2 = 1.0e-6 * d2[j];
-        for (int i = 0; i < vc.p; ++i) {
-          const double *w = vc.pts + 3 * i;    // doubled coordinates
-          const double e = 0.5 * (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] - d2[j]);
-          if (e > 0.0 && e * e > lim2) return VORO_DEGENERATE;
-        }
-      }
-      return VORO_OK;
-    };
-    vs.cut.clear();
     int st = VORO_OK;
-    if (!apply(nearp, nn, st) || nf == 0) return st == VORO_OK ? verify() : st;
+    if (!apply(nearp, nn, st) || nf == 0) return st;
     // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
     const double T2 = 4.0 * rmax2;
-    if (T >= T2) return verify();
+    if (T >= T2) return VORO_OK;
     int m = 0;
     for (int t = 0; t < nf; ++t) {
       nearp[m] = farp[t];
       m += static_cast<int>(key_d2(farp[t], jmask) < T2);
     }
     apply(nearp, m, st);
-    return st == VORO_OK ? verify() : st;
+    return st;
   }
 
   // Cuts by the parallelepiped {x : |G x|_inf <= 1} (G row-major, scaled frame), wall ids
