@@ -13,8 +13,9 @@ namespace GSPH {
 // MLS shape functions built on it are C2 as well. No normalisation: MLS normalises itself.
 // Negative s is treated as |s| (the kernel is radial).
 // The polynomial of w for 0 <= s < 1 in any number type T, c(x) making the constant x of it:
-// packed lanes (gsph_mls.cpp) evaluate the very arithmetic of kernel_w.
-template <class T, class C> inline T kernel_w_poly(T s, C c)
+// packed lanes (gsph_mls.cpp) evaluate the very arithmetic of kernel_w. s by reference: GCC
+// notes an ABI change for 32-byte (AVX) arguments passed by value.
+template <class T, class C> inline T kernel_w_poly(const T &s, C c)
 {
   const T s2 = s * s;
   return c(1.0) + s2 * (c(-6.0) + s * (c(8.0) - c(3.0) * s));

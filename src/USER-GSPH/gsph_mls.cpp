@@ -20,6 +20,10 @@
 #if defined(__SSE2__) && defined(__GNUC__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#define GSPH_MLS_AVX2 1
+#include <immintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 
@@ -186,17 +190,97 @@ namespace {
   }
 #endif
 
+#ifdef GSPH_MLS_AVX2
+  // four lanes as one AVX2 register, for the batch of mls_accumulate_avx2 only: compiled for
+  // AVX2 without FMA (nothing can be contracted, every lane keeps the scalar bits) and reached
+  // only after a run-time check of the CPU
+#define GSPH_AVX2 __attribute__((target("avx2")))
+  template <> struct Lanes<4> {
+    __m256d v;
+  };
+  GSPH_AVX2 inline Lanes<4> operator+(Lanes<4> a, Lanes<4> b)
+  {
+    return {_mm256_add_pd(a.v, b.v)};
+  }
+  GSPH_AVX2 inline Lanes<4> operator-(Lanes<4> a, Lanes<4> b)
+  {
+    return {_mm256_sub_pd(a.v, b.v)};
+  }
+  GSPH_AVX2 inline Lanes<4> operator*(Lanes<4> a, Lanes<4> b)
+  {
+    return {_mm256_mul_pd(a.v, b.v)};
+  }
+  GSPH_AVX2 inline Lanes<4> operator/(Lanes<4> a, Lanes<4> b)
+  {
+    return {_mm256_div_pd(a.v, b.v)};
+  }
+  template <> GSPH_AVX2 inline Lanes<4> lanes_of<4>(double x)
+  {
+    return {_mm256_set1_pd(x)};
+  }
+  template <> GSPH_AVX2 inline Lanes<4> lanes_sqrt<4>(Lanes<4> a)
+  {
+    return {_mm256_sqrt_pd(a.v)};
+  }
+  template <> GSPH_AVX2 inline Lanes<4> lanes_fabs<4>(Lanes<4> a)
+  {
+    return {_mm256_andnot_pd(_mm256_set1_pd(-0.0), a.v)};
+  }
+  GSPH_AVX2 inline double lane(const Lanes<4> &a, int l)
+  {
+    alignas(32) double v[4];
+    _mm256_store_pd(v, a.v);
+    return v[l];
+  }
+
+  // Left-packing of 4 lanes by a 4-bit mask m: PACK.i[m] lists the selected lanes in order
+  // (then lane 0, so packed node indices stay valid), PACK.n[m] counts them
+  struct PackTable {
+    int i[16][4], n[16];
+  };
+  constexpr PackTable make_pack_table()
+  {
+    PackTable t{};
+    for (int m = 0; m < 16; ++m) {
+      int k = 0;
+      for (int l = 0; l < 4; ++l)
+        if (m & (1 << l)) t.i[m][k++] = l;
+      t.n[m] = k;
+      for (; k < 4; ++k) t.i[m][k] = 0;
+    }
+    return t;
+  }
+  constexpr PackTable PACK = make_pack_table();
+
+  // (a[j[0]], .., a[j[3]])
+  GSPH_AVX2 inline Lanes<4> pick4(const double *a, const int j[4])
+  {
+    return {_mm256_setr_pd(a[j[0]], a[j[1]], a[j[2]], a[j[3]])};
+  }
+
+  // rows r[u] = (a_0[u], .., a_3[u]) -> c[l] = (a_l[0], .., a_l[3])
+  GSPH_AVX2 inline void transpose4(const Lanes<4> r[4], Lanes<4> c[4])
+  {
+    const __m256d t0 = _mm256_unpacklo_pd(r[0].v, r[1].v), t1 = _mm256_unpackhi_pd(r[0].v, r[1].v);
+    const __m256d t2 = _mm256_unpacklo_pd(r[2].v, r[3].v), t3 = _mm256_unpackhi_pd(r[2].v, r[3].v);
+    c[0].v = _mm256_permute2f128_pd(t0, t2, 0x20);
+    c[1].v = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c[2].v = _mm256_permute2f128_pd(t0, t2, 0x31);
+    c[3].v = _mm256_permute2f128_pd(t1, t3, 0x31);
+  }
+#endif
+
   // Upper triangle of the moment matrix M = sum w q q^T (q_0 = 1), held in named scalars so it
   // stays in registers through the node loop (an array went through the stack, with
   // store-forwarding stalls on the vector reloads). add() does m_ab += (w q_a) q_b. T = double,
-  // or Lanes<2> for two points at once (a node that does not cover one of them comes with
-  // w = 0 in that lane and adds exact zeros: the sums start at +0, so they never become -0
-  // and x + (+-0) = x leaves every bit)
+  // or Lanes<2> (Lanes<4>) for two (four) points at once (a node that does not cover one of
+  // them comes with w = 0 in that lane and adds exact zeros: the sums start at +0, so they
+  // never become -0 and x + (+-0) = x leaves every bit). w by reference, as in kernel_w_poly.
   template <int D, class T = double> struct Moments;
   template <class T> struct Moments<3, T> {
     T m00 = T(), m01 = T(), m02 = T(), m03 = T(), m11 = T(), m12 = T(), m13 = T(), m22 = T(),
       m23 = T(), m33 = T();
-    void add(T w, const T q[4])
+    void add(const T &w, const T q[4])
     {
       m00 = m00 + w;
       m01 = m01 + w * q[1];
@@ -219,7 +303,7 @@ namespace {
   };
   template <class T> struct Moments<2, T> {
     T m00 = T(), m01 = T(), m02 = T(), m11 = T(), m12 = T(), m22 = T();
-    void add(T w, const T q[3])
+    void add(const T &w, const T q[3])
     {
       m00 = m00 + w;
       m01 = m01 + w * q[1];
@@ -241,8 +325,8 @@ namespace {
   // cost). The inverse gives the exact 1-norm condition number, and b = M^-1 e1, c_k are
   // then matrix-vector products. m holds the upper triangle on entry (the lower one is
   // filled in); rc[l] receives rcond of lane l (0 if M is not positive definite, Minv is then
-  // meaningless). Shared by the single-point fits (W = 1) and the batched ones (W = 2, two
-  // matrices at once), so both give the same bits. Branch-free up to the conditioning tests
+  // meaningless). Shared by the single-point fits (W = 1) and the batched ones (W = 2 or 4
+  // matrices at once), so all give the same bits. Branch-free up to the conditioning tests
   // at the end: a non-positive pivot is only recorded (its square root is taken of |d|), and
   // the garbage it makes downstream is discarded.
   template <int NB, int W>
@@ -479,6 +563,22 @@ namespace {
     return MLS_OK;
   }
 
+  // status[f] of the batched fits from the number of covering nodes and rcond (set to 0 with
+  // too few nodes), as mls_shape_impl; returns the worst
+  int batch_status(int np, const int *nsup, int nb, double *rcond, double rcond_min, int *status)
+  {
+    int worst = MLS_OK;
+    for (int f = 0; f < np; ++f) {
+      if (nsup[f] < nb) {
+        status[f] = MLS_TOO_FEW;
+        rcond[f] = 0.0;
+      } else
+        status[f] = rcond[f] >= rcond_min ? MLS_OK : MLS_ILL_CONDITIONED;
+      worst = std::max(worst, status[f]);
+    }
+    return worst;
+  }
+
   // mls_shape_accumulate for one dimension: the arithmetic of mls_shape_impl<D, false> with
   // the screening copy (see there), restructured for many points on one cloud. Pass 1 screens,
   // weighs and sums the moments of two points at a time and keeps each point's covering nodes
@@ -599,7 +699,6 @@ namespace {
         }
     }
 
-    int worst = MLS_OK;
     // the solves, two matrices at a time (Lanes<2>); an odd last point is paired with itself
     const double *mo = w.mom.data();
     double *bv = w.b.data();
@@ -620,14 +719,7 @@ namespace {
         bv[a * np + g] = lane(Minv[a][0], 1);
       }
     }
-    for (int f = 0; f < np; ++f) {
-      if (w.nsup[f] < NB) {
-        status[f] = MLS_TOO_FEW;
-        rcond[f] = 0.0;
-      } else
-        status[f] = rcond[f] >= rcond_min ? MLS_OK : MLS_ILL_CONDITIONED;
-      worst = std::max(worst, status[f]);
-    }
+    const int worst = batch_status(np, w.nsup.data(), NB, rcond, rcond_min, status);
     if (worst != MLS_OK) return worst;
 
     // pass 2: B_J += N_J w with N_J = phi_J b . q_J, points in order
@@ -653,6 +745,221 @@ namespace {
     }
     return MLS_OK;
   }
+
+#ifdef GSPH_MLS_AVX2
+  // mls_accumulate_impl for CPUs with AVX2, four points (one per lane) at a time. The lanes
+  // need not share nodes: each lane runs its own list of covering nodes in index order, the
+  // shorter lists of a group padded with zero weights (which add exact zeros, see Moments), so
+  // each point gets the sums of mls_shape, and no work goes to nodes that cover only another
+  // point of the group. Per group: a branch-free screen packs each point's node indices (r^2 <
+  // R^2), one loop then takes the weights, basis values and moments of the four lists at once,
+  // the four solves run together, and N_J = phi_J b . q_J goes to a list per point that pass 2
+  // adds into B point by point, in the callers' order.
+  // Lists have stride S (n rounded up to 4, plus 4 for the full-register stores past their
+  // end): J and Nl hold a list per point; grp holds phi and q_1..q_D of the current group,
+  // (D + 1) * 4 values per step; nl and ns hold the screened and covering counts per point.
+  template <int D>
+  GSPH_AVX2 __attribute__((flatten)) int
+  mls_accumulate_avx2(int np, const double (*p)[3], const double (*wt)[3], const MLSNodes &nodes,
+                      double hs, double (*B)[3], int *status, double *rcond, double rcond_min,
+                      int S, int *J, double *Nl, double *grp, int *nl, int *ns, int *ord)
+  {
+    static constexpr int NB = D + 1;
+    const int n = nodes.n;
+    const double ihs = 1.0 / hs;
+    const double *xs = nodes.xs, *ys = xs + n, *zs = ys + n;
+    const double *rr = nodes.rr, *ir = nodes.rr + n, *vol = nodes.vol;
+    const double *src[3] = {xs, ys, zs};
+    const Lanes<4> ihs4 = lanes_of<4>(ihs), zero = lanes_of<4>(0.0);
+    // the last partial block of nodes is read with a mask (zeros: r^2 < 0 selects nothing)
+    const __m256i tailmask =
+        _mm256_cmpgt_epi64(_mm256_set1_epi64x(n & 3), _mm256_setr_epi64x(0, 1, 2, 3));
+
+    // screen, four points and node blocks of 4 at a time: r^2 as screen_r2; output pointers
+    // rather than counts (GCC packs an int[4] of counts into two registers)
+    for (int f0 = 0; f0 < np; f0 += 4) {
+      const int nf = std::min(4, np - f0);
+      Lanes<4> pc[4][D];
+      int *jp[4];
+      for (int l = 0; l < nf; ++l) {
+        jp[l] = J + static_cast<std::size_t>(f0 + l) * S;
+        for (int k = 0; k < D; ++k) pc[l][k] = lanes_of<4>(p[f0 + l][k]);
+      }
+      for (int j0 = 0; j0 < n; j0 += 4) {
+        Lanes<4> x[D], r;
+        if (j0 + 4 <= n) {
+          for (int k = 0; k < D; ++k) x[k].v = _mm256_loadu_pd(src[k] + j0);
+          r.v = _mm256_loadu_pd(rr + j0);
+        } else {
+          for (int k = 0; k < D; ++k) x[k].v = _mm256_maskload_pd(src[k] + j0, tailmask);
+          r.v = _mm256_maskload_pd(rr + j0, tailmask);
+        }
+        const __m128i jb = _mm_set1_epi32(j0);
+        for (int l = 0; l < nf; ++l) {
+          Lanes<4> d[D];
+          for (int k = 0; k < D; ++k) d[k] = x[k] - pc[l][k];
+          Lanes<4> r2 = d[0] * d[0] + d[1] * d[1];
+          if (D == 3) r2 = r2 + d[2] * d[2];
+          const int m = _mm256_movemask_pd(_mm256_cmp_pd(r2.v, r.v, _CMP_LT_OQ));
+          _mm_storeu_si128(
+              reinterpret_cast<__m128i *>(jp[l]),
+              _mm_add_epi32(jb, _mm_loadu_si128(reinterpret_cast<const __m128i *>(PACK.i[m]))));
+          jp[l] += PACK.n[m];
+        }
+      }
+      for (int l = 0; l < nf; ++l)
+        nl[f0 + l] = static_cast<int>(jp[l] - (J + static_cast<std::size_t>(f0 + l) * S));
+    }
+    // groups of four points with lists of similar length (less padding): by length, longest
+    // first
+    for (int i = 0; i < np; ++i) {
+      int h = i;
+      for (; h > 0 && nl[ord[h - 1]] < nl[i]; --h) ord[h] = ord[h - 1];
+      ord[h] = i;
+    }
+
+    for (int g0 = 0; g0 < np; g0 += 4) {
+      const int nf = std::min(4, np - g0);
+      // a missing point of the last group repeats the first (its results are not kept)
+      int fl[4], *jl[4], c[4];
+      for (int l = 0; l < 4; ++l) {
+        const int f = ord[g0 + (l < nf ? l : 0)];
+        fl[l] = f;
+        jl[l] = J + static_cast<std::size_t>(f) * S;
+        c[l] = nl[f];
+      }
+      int longest = 0;
+      for (int l = 0; l < 4; ++l) longest = std::max(longest, c[l]);
+      longest = (longest + 3) & ~3;
+      // the lists padded to the longest with node 0 (finite q, weight 0 below)
+      for (int l = 0; l < nf; ++l)
+        for (int t = c[l]; t < longest; t += 4)
+          _mm_storeu_si128(reinterpret_cast<__m128i *>(jl[l] + t), _mm_setzero_si128());
+
+      // weights V_J kernel_w(s) as in mls_accumulate_impl (0 past the end of a list and where
+      // the weight rounds to <= 0), q_k = (x_J - p)_k / hs, and the moments of the four lists,
+      // node data loaded one by one (faster than gathers)
+      const __m256i cv = _mm256_setr_epi64x(c[0], c[1], c[2], c[3]);
+      Lanes<4> pv[D];
+      for (int k = 0; k < D; ++k)
+        pv[k].v = _mm256_setr_pd(p[fl[0]][k], p[fl[1]][k], p[fl[2]][k], p[fl[3]][k]);
+      Moments<D, Lanes<4>> mom;
+      __m256i cnt = _mm256_setzero_si256();
+      for (int t = 0; t < longest; ++t) {
+        const int j[4] = {jl[0][t], jl[1][t], jl[2][t], jl[3][t]};
+        const __m256d valid = _mm256_castsi256_pd(_mm256_cmpgt_epi64(cv, _mm256_set1_epi64x(t)));
+        Lanes<4> q[NB];
+        q[0] = lanes_of<4>(1.0);
+        Lanes<4> d[D];
+        for (int k = 0; k < D; ++k) d[k] = pick4(src[k], j) - pv[k];
+        Lanes<4> r2 = d[0] * d[0] + d[1] * d[1];
+        if (D == 3) r2 = r2 + d[2] * d[2];
+        const Lanes<4> sv = lanes_sqrt(r2) * pick4(ir, j);
+        const Lanes<4> phv = pick4(vol, j) * kernel_w_poly(sv, lanes_of<4>);
+        const __m256d in =
+            _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(sv.v, _mm256_set1_pd(1.0), _CMP_LT_OQ),
+                                        _mm256_cmp_pd(phv.v, zero.v, _CMP_GT_OQ)),
+                          valid);
+        const Lanes<4> ph{_mm256_and_pd(in, phv.v)};
+        cnt = _mm256_sub_epi64(cnt, _mm256_castpd_si256(in));
+        for (int k = 0; k < D; ++k) q[k + 1] = d[k] * ihs4;
+        mom.add(ph, q);
+        double *e = grp + static_cast<std::size_t>(t) * (4 * NB);
+        _mm256_storeu_pd(e, ph.v);
+        for (int k = 0; k < D; ++k) _mm256_storeu_pd(e + 4 * (k + 1), q[k + 1].v);
+      }
+      alignas(32) long long cn[4];
+      _mm256_store_si256(reinterpret_cast<__m256i *>(cn), cnt);
+
+      Lanes<4> m[NB][NB], Minv[NB][NB];
+      double rc[4];
+      mom.store(m);
+      moment_inverse<NB, 4>(m, Minv, rc);
+
+      // N_J = phi_J b . q_J as pass 2 of mls_accumulate_impl, four steps at a time, transposed
+      // into the lists of the points
+      for (int t = 0; t < longest; t += 4) {
+        Lanes<4> Nv[4];
+        for (int u = 0; u < 4; ++u) {
+          const double *e = grp + static_cast<std::size_t>(t + u) * (4 * NB);
+          Lanes<4> q[NB];
+          q[0] = lanes_of<4>(1.0);
+          for (int k = 0; k < D; ++k) q[k + 1].v = _mm256_loadu_pd(e + 4 * (k + 1));
+          Lanes<4> bq = zero;
+          for (int a = 0; a < NB; ++a) bq = bq + Minv[a][0] * q[a];
+          Nv[u] = Lanes<4>{_mm256_loadu_pd(e)} * bq;
+        }
+        Lanes<4> Nt[4];
+        transpose4(Nv, Nt);
+        for (int l = 0; l < nf; ++l)
+          _mm256_storeu_pd(Nl + static_cast<std::size_t>(fl[l]) * S + t, Nt[l].v);
+      }
+      for (int l = 0; l < nf; ++l) {
+        const int f = fl[l];
+        rcond[f] = rc[l];
+        ns[f] = static_cast<int>(cn[l]);
+        if (ns[f] == c[l]) continue;
+        // rare: nodes of zero weight leave the list
+        int *jf = jl[l];
+        double *Nf = Nl + static_cast<std::size_t>(f) * S;
+        int k2 = 0;
+        for (int t = 0; t < c[l]; ++t)
+          if (grp[static_cast<std::size_t>(t) * (4 * NB) + l] > 0.0) {
+            jf[k2] = jf[t];
+            Nf[k2++] = Nf[t];
+          }
+      }
+    }
+
+    const int worst = batch_status(np, ns, NB, rcond, rcond_min, status);
+    if (worst != MLS_OK) return worst;
+
+    // pass 2: B_J += N_J w, points in order (x and y in one register)
+    for (int f = 0; f < np; ++f) {
+      const __m128d wxy = _mm_loadu_pd(wt[f]);
+      const double wz = wt[f][2];
+      const int *jf = J + static_cast<std::size_t>(f) * S;
+      const double *Nf = Nl + static_cast<std::size_t>(f) * S;
+      for (int t = 0; t < ns[f]; ++t) {
+        double *Bj = B[jf[t]];
+        const double Nj = Nf[t];
+        _mm_storeu_pd(Bj, _mm_add_pd(_mm_loadu_pd(Bj), _mm_mul_pd(_mm_set1_pd(Nj), wxy)));
+        Bj[2] += Nj * wz;
+      }
+    }
+    return MLS_OK;
+  }
+
+  bool avx2_allowed = true;    // see mls_accumulate_simd
+
+  // the AVX2 batch when the CPU has it (checked once) and the tests allow it
+  bool avx2_batch()
+  {
+    static const bool has = __builtin_cpu_supports("avx2");
+    return has && avx2_allowed;
+  }
+
+  // sizes the buffers of mls_accumulate_avx2 (outside it: flatten would inline the vector code)
+  template <int D>
+  int mls_accumulate_vec(int np, const double (*p)[3], const double (*wt)[3], const MLSNodes &nodes,
+                         double hs, double (*B)[3], int *status, double *rcond, double rcond_min,
+                         MLSBatchWork &w)
+  {
+    const int n = nodes.n;
+    const int S = ((n + 3) & ~3) + 4;
+    const std::size_t cap = static_cast<std::size_t>(np) * S;
+    if (w.sj.size() < cap) {
+      w.sj.resize(cap);
+      w.sphi.resize(cap);
+    }
+    if (w.grp.size() < static_cast<std::size_t>(4 * (D + 1) * S)) w.grp.resize(4 * (D + 1) * S);
+    if ((int) w.nsup.size() < np) w.nsup.resize(np);
+    if ((int) w.nlist.size() < 2 * np) w.nlist.resize(2 * np);
+    return mls_accumulate_avx2<D>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, S, w.sj.data(),
+                                  w.sphi.data(), w.grp.data(), w.nlist.data(), w.nsup.data(),
+                                  w.nlist.data() + np);
+  }
+#endif
 
   static constexpr int LOCAL_SUPPORT = 256;    // stack buffer of mls_shape
 
@@ -703,9 +1010,28 @@ int mls_shape_accumulate(int dim, int np, const double (*p)[3], const double (*w
                          const MLSNodes &nodes, double hs, double (*B)[3], int *status,
                          double *rcond, double rcond_min, MLSBatchWork &work)
 {
+#ifdef GSPH_MLS_AVX2
+  if (avx2_batch()) {
+    if (dim == 2)
+      return mls_accumulate_vec<2>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
+    return mls_accumulate_vec<3>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
+  }
+#endif
   if (dim == 2)
     return mls_accumulate_impl<2>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
   return mls_accumulate_impl<3>(np, p, wt, nodes, hs, B, status, rcond, rcond_min, work);
+}
+
+bool mls_accumulate_simd(bool enable)
+{
+#ifdef GSPH_MLS_AVX2
+  const bool was = avx2_allowed;
+  avx2_allowed = enable;
+  return was;
+#else
+  (void) enable;
+  return false;
+#endif
 }
 
 }    // namespace GSPH

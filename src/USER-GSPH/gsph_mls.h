@@ -65,9 +65,11 @@ struct MLSBatchWork {
   std::vector<double> d2, d2b, dmn, phi, phib;    // screen and weights of a pair of points
   std::vector<int> cand, pairs;
   std::vector<char> used;
-  std::vector<int> sj, nsup;     // covering nodes of every point (point f at sj[f * n])
+  std::vector<int> sj, nsup;     // covering nodes of every point (point f at sj[f * stride])
   std::vector<double> sphi;      // their weights V_J w_J
   std::vector<double> mom, b;    // upper triangles of M and M^-1 e1, point index fastest
+  std::vector<double> grp;       // AVX2 path: weights and basis values of four points
+  std::vector<int> nlist;        // AVX2 path: list lengths, then the order of the points
 };
 
 // Quadrature with the MLS shape functions: B[j] += sum_f N_j(p[f]) wt[f] for the np points
@@ -79,6 +81,11 @@ struct MLSBatchWork {
 int mls_shape_accumulate(int dim, int np, const double (*p)[3], const double (*wt)[3],
                          const MLSNodes &nodes, double hs, double (*B)[3], int *status,
                          double *rcond, double rcond_min, MLSBatchWork &work);
+
+// mls_shape_accumulate runs four points per AVX2 register when the CPU has AVX2 and this is
+// enabled (the default), else two per SSE2 register; both give the same bits. For tests that
+// compare the two. Returns the previous setting.
+bool mls_accumulate_simd(bool enable);
 
 }    // namespace GSPH
 

@@ -4,6 +4,8 @@
 
 #include "gsph_mls.h"
 
+#include "gsph_kernel.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -384,18 +386,44 @@ TEST(MLS, ConditioningThreshold)
 
 // mls_shape_accumulate (the batched quadrature of scni_gradients) gives, point for point, the
 // bits of mls_shape: B = sum_f N(p_f) w_f added in the order of the points, rcond and status
-// per point; odd and even numbers of points (points are fitted in pairs), zero-volume nodes.
+// per point; numbers of points that fill the batches' pairs and groups of four or not, a node
+// count that is no multiple of 4, zero-volume nodes, a node screened in with a zero weight.
 // With a failing point, every status/rcond is still reported and B is left untouched.
 TEST(MLS, AccumulateIsBitwiseMlsShape)
 {
-  for (int dim : {2, 3}) {
+  // 2D and 3D, with both batch paths (four points per AVX2 register where the CPU has AVX2,
+  // two per SSE2 register)
+  for (int run = 0; run < 4; ++run) {
+    const int dim = 2 + run % 2;
+    const bool was = mls_accumulate_simd(run < 2);
     Cloud c = make_block(dim, dim == 3 ? 6 : 12, 2.2 * DX, 0.25, 0.2, 0.3, 17);
     c.vol[5] = 0.0;
+    auto pts = probe_points(dim, dim == 3 ? 6 : 12);
+    // a node whose kernel just reaches pts[0]: r^2 < R^2 and s < 1, but the weight rounds to
+    // <= 0, so the node passes the screen and is dropped after
+    const double R = c.R[0], *p0 = pts[0].data();
+    bool edge = false;
+    for (int k = 1; k < 100000 && !edge; ++k) {
+      const double xj = p0[0] + R * (1.0 - k * 1e-9), dx = xj - p0[0];
+      const double s = std::sqrt(dx * dx) * (1.0 / R);
+      if (dx * dx < R * R && s < 1.0 && kernel_w(s) <= 0.0) {
+        c.x.push_back({xj, p0[1], p0[2]});
+        c.vol.push_back(std::pow(DX, dim));
+        c.R.push_back(R);
+        edge = true;
+      }
+    }
+    ASSERT_TRUE(edge);
+    // a node count not divisible by 4 (the last node block of the AVX2 screen is partial)
+    if (c.x.size() % 4 == 0) {
+      c.x.push_back({p0[0] + 0.3 * DX, p0[1] - 0.2 * DX, p0[2]});
+      c.vol.push_back(std::pow(DX, dim));
+      c.R.push_back(R);
+    }
     const int n = (int) c.x.size();
     MLSNodes nodes = c.nodes();
     std::vector<double> xs(3 * n), rr(2 * n);
     mls_screen_copy(nodes, xs.data(), rr.data());
-    auto pts = probe_points(dim, dim == 3 ? 6 : 12);
     std::mt19937 gen(5);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::vector<std::array<double, 3>> wt;
@@ -409,7 +437,8 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
                                   reinterpret_cast<double(*)[3]>(B.data()), st.data(), rc.data(),
                                   1e-10, work);
     };
-    for (int np : {1, 2, 7, (int) pts.size()}) {
+    // groups of four points, full and partial
+    for (int np : {1, 2, 3, 4, 5, 6, 7, 9, (int) pts.size()}) {
       std::vector<std::array<double, 3>> Bref(n, {0.0, 0.0, 0.0}), B(n, {0.0, 0.0, 0.0});
       std::vector<double> N(n), rcref(np), rc(np);
       std::vector<int> st(np);
@@ -425,7 +454,7 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
         EXPECT_EQ(rc[f], rcref[f]);
       }
       for (int j = 0; j < n; ++j)
-        for (int a = 0; a < 3; ++a) EXPECT_EQ(B[j][a], Bref[j][a]) << "dim " << dim << " np " << np;
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(B[j][a], Bref[j][a]) << "run " << run << " np " << np;
     }
     // a point far from every node fails; the others are still reported
     pts.insert(pts.begin() + 3, {ORIGIN[0] + 50 * DX, ORIGIN[1], ORIGIN[2]});
@@ -443,5 +472,6 @@ TEST(MLS, AccumulateIsBitwiseMlsShape)
         EXPECT_GT(rc[f], 1e-10);
     }
     for (const auto &b : B) EXPECT_TRUE(b[0] == 0.5 && b[1] == 0.5 && b[2] == 0.5);
+    mls_accumulate_simd(was);
   }
 }
