@@ -123,7 +123,18 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
     dx = L / n
-    pts = lattice_2d(n, n, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
+    # Sticking platens hold whole particles, so the no-slip condition acts at the centres of
+    # the rows they hold: those rows stand on the platen planes y = 0 and y = L (n + 1 rows,
+    # the outer half of each end row inside its platen, whose plane then lies half a spacing
+    # further out). With the rows' faces on the planes instead, the billet behaves as if held
+    # half a spacing inside its ends: 7.7 / 3.7 / 1.8 % too stiff (coarse / medium / fine,
+    # tools/fe_billet.py inset_force_strain). Slip and symmetry planes keep the faces on the
+    # planes, which is exact for the homogeneous frictionless solution.
+    ny = n + 1 if platen == "stick" else n
+    pts = lattice_2d(n, ny, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
+    if platen == "stick":
+        pts[:, 1] -= 0.5 * dx
+    wall_lo, wall_hi = (-0.5 * dx, L + 0.5 * dx) if platen == "stick" else (0.0, L)
     vol = dx * dx
     R = support * dx
     # health indicator spacing: the initial nearest-neighbour distance (< dx when perturbed)
@@ -145,10 +156,13 @@ variable strain equal {SPEED}*time/{gap0}
 variable nn equal c_h[1]
 variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
 """
+    symmetric = platen == "symmetric"
     if variant in ("tlsph", "ulsph"):
+        if platen != "stick":
+            raise ValueError(f"billet variant {variant}: MACHDYN runs have sticking platens only "
+                             f"(--platen stick), not {platen}")
         script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn)
     else:
-        symmetric = platen == "symmetric"
         if symmetric:
             # frictionless platens by symmetry: the billet and its mirror image in a box
             # periodic in y of height 2 L that shrinks at twice the closing speed; the planes
@@ -170,8 +184,8 @@ variable force equal c_pv[2]*lx"""
             cut = 6.0
             # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
             # equilibrium (virial theorem) and free of the held rows' impulses
-            walls = f"""fix bot all gsph/wall y lo 0.0 vel {v} {platen}
-fix top all gsph/wall y hi {L:.12g} vel {-v} {platen}
+            walls = f"""fix bot all gsph/wall y lo {wall_lo:.12g} vel {v} {platen}
+fix top all gsph/wall y hi {wall_hi:.12g} vel {-v} {platen}
 compute pst all property/atom syy vol
 variable sv atom c_pst[1]*c_pst[2]
 compute svs all reduce sum v_sv
@@ -204,7 +218,7 @@ compute h all gsph/health {s_nn:.9g}
 {common}
 # free-edge mode: standard deviation of x over the initial left column (straight in the
 # homogeneous frictionless solution), in initial spacings; grows past the surface bifurcation
-group edge id 1:{n}
+group edge id 1:{ny}
 variable xx atom x*x
 compute edge edge reduce ave x v_xx
 variable edge equal sqrt(abs(c_edge[2]-c_edge[1]*c_edge[1]))/{dx:.12g}

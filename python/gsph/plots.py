@@ -186,7 +186,7 @@ def plot_billet_force(dirs, out):
     h, lab = axes[0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Rubber billet, sticking platens, E = {_billet.E}, nu = {_billet.NU}, "
-                 f"L = {_billet.L} (coarse: 20x20 particles)")
+                 f"L = {_billet.L} (coarse: 20 across, end rows on the platens)")
     fig.tight_layout(rect=(0, 0.05 + 0.028 * ((len(runs) + 3) // 2), 1, 0.96))
     fig.savefig(out, dpi=130)
     plt.close(fig)

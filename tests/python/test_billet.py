@@ -93,16 +93,16 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
     """Sticking platens: the platen force of the medium billet against the finite-element
     reference (examples/billet/fe_reference.json, tools/fe_billet.py; 16 vs 8 elements per
     quarter side differ by under 2 % here), from 0.05 to 0.145, before the finite-element side
-    surface reaches the platen plane. The wall reaction of the particle run oscillates by about
-    20 % from sample to sample, so the test takes the mean ratio over the range. Measured:
-    +10.8 % (coarse +18.1 %, fine +5.4 %: the excess falls with the spacing).
-    Most of it is where the walls hold the billet: at the centres of its end rows, half a
-    spacing inside its ends. The force from the stresses (fvir, -sum sigma_yy V / gap) against
-    the finite elements of the billet held there is +3.1 % (coarse +5.0 %, fine +1.4 %)."""
+    surface reaches the platen plane. The sticking walls hold the billet's end rows, which stand
+    on the platen planes (held with their faces on the planes instead, the billet behaves as if
+    held half a spacing inside its ends: the finite elements of that billet are 3.7 % stiffer
+    at this resolution). The wall reaction oscillates by about 20 % from sample to sample, so
+    the test takes mean ratios over the range: wall reaction (measured +5.7 %) within 15 %, and
+    the force from the stresses (fvir, -sum sigma_yy V / gap; measured +2.8 %) within 5 %."""
     pytest.importorskip("lammps")
     fe = json.loads((ROOT / "examples/billet/fe_reference.json").read_text())
     ref = np.array(fe["force_strain"])
-    assert fe["fold_onto_platen_at"] >= 0.16
+    assert fe["fold_onto_platen_at"] >= 0.145
     out = tmp_path / "stick"
     subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "medium",
                     "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
@@ -112,13 +112,28 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
     assert m.sum() >= 20
     ratio = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
     assert abs(ratio.mean() - 1.0) < 0.15, ratio.mean()
-    held = fe["inset_force_strain"]["medium"]
-    assert held["fold_onto_platen_at"] >= 0.145
-    ref_h = np.array(held["force_strain"])
     lines = (out / "table.txt").read_text().splitlines()
     names = lines[0].lstrip("# ").split()
     tab = np.array([[float(v) for v in ln.split()] for ln in lines[1:] if ln.strip()])
     strain, fvir = tab[:, names.index("strain")], tab[:, names.index("fvir")]
     m = (strain >= 0.05) & (strain <= 0.145)
-    ratio_h = fvir[m] / np.interp(strain[m], ref_h[:, 0], ref_h[:, 1])
-    assert abs(ratio_h.mean() - 1.0) < 0.05, ratio_h.mean()
+    ratio_s = fvir[m] / np.interp(strain[m], ref[:, 0], ref[:, 1])
+    assert abs(ratio_s.mean() - 1.0) < 0.05, ratio_s.mean()
+
+
+@pytest.mark.parametrize("variant,reach", [("tlsph", 0.4), ("ulsph", 0.4)])
+def test_machdyn_billet_variants_run(tmp_path, variant, reach):
+    """The MACHDYN peers run through the same scripted interface (coarse, sticking platens):
+    summary keys present, and the run gets past strain 0.4 before the clumping indicator
+    trips (measured 0.55 / 0.57)."""
+    pytest.importorskip("lammps")
+    out = tmp_path / variant
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,
+                    "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
+                   capture_output=True, text=True, timeout=600)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["variant"] == variant and s["scene"] == "billet"
+    for key in ("particles", "steps", "wall_s", "particle_steps_per_s", "stable",
+                "max_stable_strain", "unstable_at", "force_strain"):
+        assert key in s, key
+    assert s["max_stable_strain"] > reach
