@@ -117,3 +117,29 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
     for k in range(4, a.shape[1]):
         s = max(np.abs(a[:, k]).max(), 1e-30)
         assert np.abs(a[:, k] - b[:, k]).max() <= tol_fields * s, f"column {k}"
+
+
+def test_billet_two_ranks_match_serial_after_1000_steps(tmp_path):
+    """The sticking billet (coarse, as `python -m gsph run billet` writes it): positions after
+    1000 steps (strain 0.18, ten reference resets, rows arriving on the walls) on 2 ranks
+    within 1e-9 of serial, relative to the billet's size."""
+    import sys
+    from conftest import ROOT
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph import billet
+    dumps = {}
+    for np_ in (1, 2):
+        d = tmp_path / f"np{np_}"
+        d.mkdir()
+        billet.write(d, resolution="coarse")
+        script = (d / "in.billet").read_text().replace("run 10000000", "run 1000")
+        script += "write_dump all custom final.dump id x y z modify sort id format float %.17g\n"
+        (d / "in.run").write_text(script)
+        run_lmp(d / "in.run", d, np=np_)
+        dumps[np_] = read_dump(d / "final.dump")
+    a, b = dumps[1], dumps[2]
+    assert a.shape == b.shape == (420, 4)
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9 * billet.L
+    # it did move: the platens travelled 0.18 L and the sides bulged
+    assert a[:, 1].min() < -0.05
