@@ -89,20 +89,38 @@ namespace {
     return false;
   }
 
-  // whether no vertex of the cell lies beyond the plane x . d = d2 / 2 by more than 1e-3 of
-  // the scaled cell. voro++'s nplane finds what a plane cuts off by walking up from one vertex;
-  // among the near-coincident vertices of a distorted lattice that walk can stop short and
-  // report no cut, which leaves the vertex count as it was: such cuts are checked here
-  // (voro++ also leaves slivers of ~1e-4 at those vertices, harmless, which pass).
-  inline bool below_plane(const voro::voronoicell_neighbor &vc, const double d[3], double d2)
+  // Height of the highest vertex of the cell above the plane x . d = d2 / 2 (times |d|), and
+  // which vertex it is.
+  inline double highest_vertex(const voro::voronoicell_neighbor &vc, const double d[3], double d2,
+                               int &top)
   {
-    const double lim2 = 1.0e-6 * d2;
+    double hmax = -std::numeric_limits<double>::infinity();
+    top = 0;
     for (int i = 0; i < vc.p; ++i) {
       const double *w = vc.pts + 3 * i;    // doubled coordinates
-      const double e = 0.5 * (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] - d2);
-      if (e > 0.0 && e * e > lim2) return false;
+      const double h = 0.5 * (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] - d2);
+      if (h > hmax) hmax = h, top = i;
     }
-    return true;
+    return hmax;
+  }
+
+  // voro++'s nplane, made sure. nplane finds what the plane x . d = d2 / 2 cuts off by walking
+  // up from a vertex; among the near-coincident vertices of a distorted lattice that walk can
+  // stop short and report no cut (seen: half a cell left beyond a bounding plane, slivers of up
+  // to 1e-3 beyond bisectors). A missed cut leaves the vertex count as it was, so only such
+  // planes are checked: if a vertex is still above, the search is started there and the plane
+  // cut again. False if voro++ fails or the plane still does not cut.
+  bool cut_plane(voro::voronoicell_neighbor &vc, const double d[3], double d2, int id)
+  {
+    const int p0 = vc.p;
+    if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
+    if (vc.p != p0) return true;
+    const double eps = 1.0e-9 * std::sqrt(d2);
+    int top;
+    if (highest_vertex(vc, d, d2, top) <= eps) return true;
+    vc.up = top;
+    if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
+    return highest_vertex(vc, d, d2, top) <= eps;
   }
 
   // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
@@ -176,8 +194,7 @@ namespace {
         const int j = static_cast<int>(k0[t] & jmask);
         double d[3];
         offset(j, d);
-        const int p0 = vc.p;
-        if (!vc.nplane(d[0], d[1], d[2], d2[j], j) || (vc.p == p0 && !below_plane(vc, d, d2[j]))) {
+        if (!cut_plane(vc, d, d2[j], j)) {
           st = VORO_DEGENERATE;
           return false;
         }
@@ -207,16 +224,15 @@ namespace {
     for (int k = 0; k < dim; ++k) {
       const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound,
                            dim == 3 ? G[3 * k + 2] * bound : 0.0};
-      if (!vc.nplane(g[0], g[1], g[2], 2.0, -7 - 2 * k)) return VORO_DEGENERATE;
-      if (!vc.nplane(-g[0], -g[1], -g[2], 2.0, -8 - 2 * k)) return VORO_DEGENERATE;
+      const double h[3] = {-g[0], -g[1], -g[2]};
+      if (!cut_plane(vc, g, 2.0, -7 - 2 * k) || !cut_plane(vc, h, 2.0, -8 - 2 * k))
+        return VORO_DEGENERATE;
     }
     return VORO_OK;
   }
 
-  // whether every vertex of the cell lies in the parallelepiped {x : |G x|_inf <= 1} (to 1e-9).
-  // voro++'s nplane finds the part of the cell above a plane by walking up from one vertex;
-  // on a cell crowded with the near-coincident vertices of a distorted lattice that walk can
-  // stop short and report no cut, so the cuts that must happen are checked.
+  // whether every vertex of the cell lies in the parallelepiped {x : |G x|_inf <= 1} (to 1e-9):
+  // the last word on the bounding cuts (cut_plane already retries a missed one)
   bool within_parallelepiped(int dim, const double *G, double bound,
                              const voro::voronoicell_neighbor &vc)
   {

@@ -45,13 +45,14 @@ def test_taylor_energy_balance(tmp_path):
 
 
 def test_taylor_medium_first_resets(tmp_path):
-    """The medium bar (13664 particles, with its image) through its first reference resets:
-    the distorted surface cells of a real impact must build (a construction that failed here
-    with VORO_DEGENERATE at step 100 passed every unit test)."""
-    taylor.write(tmp_path, resolution="medium", t_end=8e-6)
+    """The medium bar (13664 particles, with its image) through its first four reference
+    resets: the distorted cells of a real impact must build. Constructions that failed here
+    passed every unit test: VORO_DEGENERATE at step 100, and a voro++ bisector cut missed after
+    step 200 (a check that then refused the cell instead of cutting it again)."""
+    taylor.write(tmp_path, resolution="medium", t_end=1.5e-5)
     run_lmp(tmp_path / "in.taylor", tmp_path)
     names, table = read_table(tmp_path / "table.txt")
     col = {n: table[:, k] for k, n in enumerate(names)}
-    assert col["t"][-1] >= 8e-6 and col["Jmin"].min() > 0.0
+    assert col["t"][-1] >= 1.5e-5 and col["Jmin"].min() > 0.0
     log = (tmp_path / "log.lammps").read_text()
     assert "Loop time" in log

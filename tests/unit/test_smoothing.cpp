@@ -446,6 +446,33 @@ TEST(Voronoi, DeformedCellMissedTightPlane)
     }
 }
 
+// A recorded interior cell on which voro++ reported a bisector cut without cutting: the cell
+// must be the Voronoi cell, every face centroid no closer to a candidate than to the generator.
+TEST(Voronoi, DeformedCellMissedBisector)
+{
+  const double xi[3] = {0.0, 0.0, 0.0};
+  VoronoiCell cell;
+  SmoothingWork work;
+  bool surface = true;
+  ASSERT_EQ(voronoi_cell_deformed(3, xi, MissedBisector::N, MissedBisector::X, MissedBisector::FINV,
+                                  MissedBisector::HALF, cell, work, &surface),
+            VORO_OK);
+  EXPECT_FALSE(surface);
+  const double s0 = 2.0 * MissedBisector::HALF;
+  EXPECT_NEAR(cell.volume, s0 * s0 * s0, 0.05 * s0 * s0 * s0);
+  double worst = -1.0;    // largest |c|^2 - |c - x_j|^2 over faces and candidates
+  for (const CellFace &f : cell.faces)
+    for (int j = 0; j < MissedBisector::N; ++j) {
+      double a = 0.0, b = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        a += f.c[k] * f.c[k];
+        b += (f.c[k] - MissedBisector::X[j][k]) * (f.c[k] - MissedBisector::X[j][k]);
+      }
+      worst = std::max(worst, (a - b) / (s0 * s0));
+    }
+  EXPECT_LE(worst, 1e-9);
+}
+
 TEST(Voronoi, UnitIndependent)
 {
   // the same cloud in a unit 1e-4 smaller gives the same cells, scaled (voro++'s absolute
