@@ -16,9 +16,11 @@ turns singular along the exact homogeneous solution (the discrete surface bifurc
     .venv/bin/python tools/fe_billet.py [--n 16] [--critical 4 8 16]
         [--out examples/billet/fe_reference.json]     (about 6 min)
 
-It also solves the sticking billet held half a particle spacing inside its ends, as the
-particle runs' walls hold it (at the centres of their end rows), for each particle resolution
-(inset_force_strain): that separates the error of holding the rows there from the rest.
+It also solves the sticking billet held half a particle spacing inside its ends, for each
+particle resolution (inset_force_strain): how particle runs behave whose walls hold the end rows
+at their centres with the rows' faces on the platen planes (the billet's earlier setup; it now
+puts the end rows' centres on the planes). That separates the error of holding the rows there
+from the rest.
 """
 import argparse
 import json
@@ -34,8 +36,8 @@ from gsph.billet import E, NU, L, RESOLUTIONS  # noqa: E402
 
 def _model(n, slip=False, inset=0.0):
     """Mesh, basis, forms and boundary dofs of the quarter model; inset: the platen holds the
-    billet that far inside each end (the particle runs hold their end rows at their centres,
-    half a spacing in), so the deformable height is L - 2 inset."""
+    billet that far inside each end (as walls that hold whole end rows whose faces are on the
+    platen planes: half a spacing in), so the deformable height is L - 2 inset."""
     from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, LinearForm, MeshTri
     from skfem.helpers import ddot, grad
 
@@ -183,8 +185,8 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "examples/billet/fe_reference.json"))
     a = ap.parse_args()
     res = solve(a.n)
-    # the particle runs' sticking walls hold the end rows at their centres, half a spacing
-    # inside the ends: the same billet held there, per particle resolution, up to its fold
+    # walls that hold whole end rows whose faces are on the platen planes hold the billet
+    # half a spacing inside its ends: that billet, per particle resolution, up to its fold
     res["inset_force_strain"] = {}
     for name, rows in RESOLUTIONS.items():
         r = solve(a.n, strain_end=0.2, verbose=False, inset=0.5 * L / rows)

@@ -19,11 +19,15 @@ for res in coarse medium fine; do
     wait
   done
 done
-"$PY" - "$OUT" "$ROOT/examples/billet/fe_reference.json" <<'EOF'
+"$PY" - "$OUT" "$ROOT" <<'EOF'
 import json, sys
 from pathlib import Path
 import numpy as np
-out, fe = Path(sys.argv[1]), json.loads(Path(sys.argv[2]).read_text())
+root = Path(sys.argv[2])
+sys.path.insert(0, str(root / "python"))
+from gsph.plots import read_table
+out = Path(sys.argv[1])
+fe = json.loads((root / "examples/billet/fe_reference.json").read_text())
 ref = np.array(fe["force_strain"])
 print("| alpha | resolution | tripped at (structured / unstructured) | stresses vs FE, 0.05-0.145 |")
 print("|---|---|---|---|")
@@ -36,10 +40,8 @@ for a in ("0.3", "1.0", "2.0", "4.0"):
                 continue
             s = json.loads((d / "summary.json").read_text())
             trip.append("%.2f" % s["unstable_at"] if s["unstable_at"] else "none")
-            lines = (d / "table.txt").read_text().splitlines()
-            names = lines[0].lstrip("# ").split()
-            t = np.array([[float(v) for v in ln.split()] for ln in lines[1:] if ln.strip()])
-            st, fv = t[:, names.index("strain")], t[:, names.index("fvir")]
+            col = read_table(d / "table.txt")
+            st, fv = col["strain"], col["fvir"]
             m = (st >= 0.05) & (st <= 0.145)
             err.append("%+.1f" % (100 * (np.mean(fv[m] / np.interp(st[m], ref[:, 0], ref[:, 1])) - 1)))
         if trip:

@@ -130,11 +130,10 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     # half a spacing inside its ends: 7.7 / 3.7 / 1.8 % too stiff (coarse / medium / fine,
     # tools/fe_billet.py inset_force_strain). Slip and symmetry planes keep the faces on the
     # planes, which is exact for the homogeneous frictionless solution.
-    ny = n + 1 if platen == "stick" else n
+    ny, shift = (n + 1, 0.5 * dx) if platen == "stick" else (n, 0.0)
     pts = lattice_2d(n, ny, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
-    if platen == "stick":
-        pts[:, 1] -= 0.5 * dx
-    wall_lo, wall_hi = (-0.5 * dx, L + 0.5 * dx) if platen == "stick" else (0.0, L)
+    pts[:, 1] -= shift
+    wall_lo, wall_hi = 0.0 - shift, L + shift    # +0.0, not -0.0, without a shift
     vol = dx * dx
     R = support * dx
     # health indicator spacing: the initial nearest-neighbour distance (< dx when perturbed)

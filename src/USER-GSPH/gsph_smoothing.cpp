@@ -221,30 +221,23 @@ namespace {
   // -7..-12.
   int cut_parallelepiped(int dim, const double *G, double bound, voro::voronoicell_neighbor &vc)
   {
-    for (int k = 0; k < dim; ++k) {
-      const double g[3] = {G[3 * k] * bound, G[3 * k + 1] * bound,
-                           dim == 3 ? G[3 * k + 2] * bound : 0.0};
-      const double h[3] = {-g[0], -g[1], -g[2]};
-      if (!cut_plane(vc, g, 2.0, -7 - 2 * k) || !cut_plane(vc, h, 2.0, -8 - 2 * k))
-        return VORO_DEGENERATE;
-    }
-    return VORO_OK;
-  }
-
-  // whether every vertex of the cell lies in the parallelepiped {x : |G x|_inf <= 1} (to 1e-9):
-  // the last word on the bounding cuts (cut_plane already retries a missed one)
-  bool within_parallelepiped(int dim, const double *G, double bound,
-                             const voro::voronoicell_neighbor &vc)
-  {
-    for (int k = 0; k < dim; ++k) {
-      const double g0 = G[3 * k] * bound, g1 = G[3 * k + 1] * bound;
-      const double g2 = dim == 3 ? G[3 * k + 2] * bound : 0.0;
-      for (int i = 0; i < vc.p; ++i) {
-        const double *w = vc.pts + 3 * i;    // doubled coordinates
-        if (std::fabs(0.5 * (w[0] * g0 + w[1] * g1 + w[2] * g2)) > 1.0 + 1.0e-9) return false;
+    double g[3][3], h[3][3];    // the planes g_k . x = 1 and h_k = -g_k
+    for (int k = 0; k < dim; ++k)
+      for (int c = 0; c < 3; ++c) {
+        g[k][c] = (c < 2 || dim == 3) ? G[3 * k + c] * bound : 0.0;
+        h[k][c] = -g[k][c];
       }
-    }
-    return true;
+    for (int k = 0; k < dim; ++k)
+      if (!cut_plane(vc, g[k], 2.0, -7 - 2 * k) || !cut_plane(vc, h[k], 2.0, -8 - 2 * k))
+        return VORO_DEGENERATE;
+    // the last word on the bounding cuts: every vertex inside all of them (to 1e-9), also
+    // where voro++ reported a cut (cut_plane only checks the planes reported as no cut)
+    int top;
+    for (int k = 0; k < dim; ++k)
+      if (highest_vertex(vc, g[k], 2.0, top) > 1.0e-9 ||
+          highest_vertex(vc, h[k], 2.0, top) > 1.0e-9)
+        return VORO_DEGENERATE;
+    return VORO_OK;
   }
 
   // whether a face of the cell still belongs to its initial bound (a wall, id < 0; in 2D the
@@ -402,9 +395,7 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   // that follows the material at free surfaces
   double rmax2 = dim;    // half-diagonal of the box (xy only in 2D)
   if (G) {
-    if (cut_parallelepiped(dim, G, bound, vc) != VORO_OK ||
-        !within_parallelepiped(dim, G, bound, vc))
-      return VORO_DEGENERATE;
+    if (cut_parallelepiped(dim, G, bound, vc) != VORO_OK) return VORO_DEGENERATE;
     rmax2 = std::min(rmax2, cell_radius2(dim, vc));
   }
   st = cut_bisectors(dim, xi, n, xj, 1.0 / bound, rmax2, vs);
@@ -514,9 +505,7 @@ namespace {
       if (surface) *surface = true;
       double Gt[9];
       for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
-      if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK ||
-          !within_parallelepiped(dim, Gt, box, vc))
-        return VORO_DEGENERATE;
+      if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK) return VORO_DEGENERATE;
     }
     return cell_geometry(dim, xi, box, vs, cell);
   }

@@ -13,6 +13,7 @@ from conftest import ROOT, mpirun_env
 sys.path.insert(0, str(ROOT / "python"))
 from gsph.billet import (E, NU, L, homogeneous_force, surface_instability_strain,  # noqa: E402
                          surface_mode_determinant)
+from gsph.plots import read_table  # noqa: E402
 
 
 def test_frictionless_billet_force_matches_exact_solution(tmp_path):
@@ -112,10 +113,8 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
     assert m.sum() >= 20
     ratio = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
     assert abs(ratio.mean() - 1.0) < 0.15, ratio.mean()
-    lines = (out / "table.txt").read_text().splitlines()
-    names = lines[0].lstrip("# ").split()
-    tab = np.array([[float(v) for v in ln.split()] for ln in lines[1:] if ln.strip()])
-    strain, fvir = tab[:, names.index("strain")], tab[:, names.index("fvir")]
+    col = read_table(out / "table.txt")
+    strain, fvir = col["strain"], col["fvir"]
     m = (strain >= 0.05) & (strain <= 0.145)
     ratio_s = fvir[m] / np.interp(strain[m], ref[:, 0], ref[:, 1])
     assert abs(ratio_s.mean() - 1.0) < 0.05, ratio_s.mean()
@@ -125,7 +124,7 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
 def test_machdyn_billet_variants_run(tmp_path, variant, reach):
     """The MACHDYN peers run through the same scripted interface (coarse, sticking platens):
     summary keys present, and the run gets past strain 0.4 before the clumping indicator
-    trips (measured 0.55 / 0.57)."""
+    trips (measured 0.68 / 0.54)."""
     pytest.importorskip("lammps")
     out = tmp_path / variant
     subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,

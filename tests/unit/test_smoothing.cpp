@@ -424,17 +424,24 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
     }
 }
 
+// the deformed cell of a recorded particle (3D, candidates relative to it)
+static int recorded_cell(int n, const double (*x)[3], const double *finv, double half,
+                         VoronoiCell &cell, bool &surface)
+{
+  const double xi[3] = {0.0, 0.0, 0.0};
+  SmoothingWork work;
+  return voronoi_cell_deformed(3, xi, n, x, finv, half, cell, work, &surface);
+}
+
 // A recorded surface cell on which voro++ reported the tight -x plane cut without cutting:
 // the cell must come back inside its tight parallelepiped, with about the lattice volume
 // (it came back with 1.50e-9 instead of 1.0e-9 m^3 and blew the block up at that reset).
 TEST(Voronoi, DeformedCellMissedTightPlane)
 {
-  const double xi[3] = {0.0, 0.0, 0.0};
   VoronoiCell cell;
-  SmoothingWork work;
   bool surface = false;
-  ASSERT_EQ(voronoi_cell_deformed(3, xi, MissedPlane::N, MissedPlane::X, MissedPlane::FINV,
-                                  MissedPlane::HALF, cell, work, &surface),
+  ASSERT_EQ(recorded_cell(MissedPlane::N, MissedPlane::X, MissedPlane::FINV, MissedPlane::HALF,
+                          cell, surface),
             VORO_OK);
   EXPECT_TRUE(surface);
   EXPECT_NEAR(cell.volume, 1.0e-9, 0.02e-9);
@@ -450,12 +457,10 @@ TEST(Voronoi, DeformedCellMissedTightPlane)
 // must be the Voronoi cell, every face centroid no closer to a candidate than to the generator.
 TEST(Voronoi, DeformedCellMissedBisector)
 {
-  const double xi[3] = {0.0, 0.0, 0.0};
   VoronoiCell cell;
-  SmoothingWork work;
   bool surface = true;
-  ASSERT_EQ(voronoi_cell_deformed(3, xi, MissedBisector::N, MissedBisector::X, MissedBisector::FINV,
-                                  MissedBisector::HALF, cell, work, &surface),
+  ASSERT_EQ(recorded_cell(MissedBisector::N, MissedBisector::X, MissedBisector::FINV,
+                          MissedBisector::HALF, cell, surface),
             VORO_OK);
   EXPECT_FALSE(surface);
   const double s0 = 2.0 * MissedBisector::HALF;
