@@ -14,14 +14,15 @@ Per size the same particles run with
   gsph_cfl (serial only): fix gsph/integrate cfl 0.3 (GSPH's own step, as in the examples),
          run to the same physical time: time-to-solution with each code's own step.
 
-each serially and with `mpirun -np 2`. Figures per run: loop time, particle-steps/s (from
+each serially and with `mpirun -np 2`; the GSPH runs `--repeat` times (default 3) in
+interleaved rounds (np 1, np 2, np 1, ...), reported by their medians. Figures per run: loop time, particle-steps/s (from
 "Loop time of": units si prints no Performance line), reference resets in the loop (count and
 seconds, fix gsph/reference f_ref[1], f_ref[2]; rank 0's clock), LAMMPS's timing breakdown,
 memory per particle (the 'Per MPI rank memory allocation' line of a `run 0` after the run, and
 the maximum RSS of `info memory`, each divided by atoms per rank), 2-rank parallel efficiency
 (serial loop / (2 x np2 loop)) and the gsph/tlsph throughput ratio.
 
-  python tools/bench_block.py            # full benchmark (~10 min on 2 cores)
+  python tools/bench_block.py            # full benchmark (~6 min on 2 cores, 3 GSPH rounds)
   python tools/bench_block.py --quick    # small sizes, few steps: a smoke test (~30 s)
   python tools/bench_block.py --perf     # also `perf record` the serial gsph run of each size
 
@@ -289,7 +290,7 @@ def derive(r, steps_ref=None):
     return d
 
 
-def bench_size(lmp, n, steps, nps, outdir, perf, log):
+def bench_size(lmp, n, steps, nps, outdir, perf, log, repeat=1):
     res = {"n": n, "particles": n ** 3, "steps": steps, "runs": {}}
     # 1. MACHDYN serial with its own step; its final step is the stable step for both codes
     for np in nps:
@@ -302,13 +303,31 @@ def bench_size(lmp, n, steps, nps, outdir, perf, log):
             # the same physical time in the same number of steps
             res["t_end"] = t["thermo_last"]["Time"]
             res["dt"] = res["t_end"] / t["steps"]
+    # 2. GSPH: `repeat` interleaved rounds of all rank counts (np1, np2, np1, np2, ...), so slow
+    # phases of a shared machine hit both alike; the run with the median loop time stands for
+    # each, and the 2-rank efficiency is the median over the rounds (each round's pair)
+    reps = {np: [] for np in nps}
+    for r in range(repeat):
+        for np in nps:
+            key = f"gsph_np{np}"
+            wd = outdir / (f"n{n}_{key}" if r == 0 else f"n{n}_{key}_r{r + 1}")
+            g, wall = parse_run(lmp, wd, gsph_input(n, steps, dt=res["dt"]), np,
+                                perf and np == 1 and r == 0, log, key)
+            reps[np].append(derive(g))
+        if perf and r == 0 and 1 in nps:
+            res["perf_top"] = perf_report(outdir / f"n{n}_gsph_np1")
     for np in nps:
-        key = f"gsph_np{np}"
-        g, wall = parse_run(lmp, outdir / f"n{n}_{key}", gsph_input(n, steps, dt=res["dt"]), np,
-                            perf and np == 1, log, key)
-        res["runs"][key] = derive(g)
-        if perf and np == 1:
-            res["perf_top"] = perf_report(outdir / f"n{n}_{key}")
+        runs = reps[np]
+        med = sorted(runs, key=lambda d: d["loop_s"])[(len(runs) - 1) // 2]
+        med = dict(med)
+        med["loop_s_all"] = [d["loop_s"] for d in runs]
+        med["reset_frac_all"] = [d["reset_frac"] for d in runs]
+        # the median run by loop time need not have the median reset share
+        med["reset_frac"] = median(med["reset_frac_all"])
+        res["runs"][f"gsph_np{np}"] = med
+    if 1 in nps and 2 in nps:
+        res["efficiency_np2_rounds"] = [a["loop_s"] / (2 * b["loop_s"])
+                                        for a, b in zip(reps[1], reps[2])]
     if 1 in nps:
         key = "gsph_cfl_np1"
         g, wall = parse_run(lmp, outdir / f"n{n}_{key}",
@@ -334,6 +353,12 @@ def parse_run(lmp, wd, script, np, perf, log, key):
     return r, wall
 
 
+def median(v):
+    v = sorted(v)
+    k = len(v) // 2
+    return v[k] if len(v) % 2 else 0.5 * (v[k - 1] + v[k])
+
+
 def ratios(res, nps):
     R = res["runs"]
     res["ratio_gsph_tlsph"] = {f"np{np}": R[f"gsph_np{np}"]["psps"] / R[f"tlsph_np{np}"]["psps"]
@@ -348,6 +373,8 @@ def ratios(res, nps):
                                  for c in ("tlsph", "gsph")}
         res["efficiency_np2_cpu"] = {c: R[f"{c}_np2"]["psps_cpu"] / (2 * R[f"{c}_np1"]["psps_cpu"])
                                      for c in ("tlsph", "gsph")}
+        if res.get("efficiency_np2_rounds"):
+            res["efficiency_np2"]["gsph"] = median(res["efficiency_np2_rounds"])
 
 
 # ------------------------------------------------------------------ report
@@ -361,8 +388,9 @@ def markdown(data):
     la = lambda v: "/".join(f"{x:.1f}" for x in v)
     L.append(f"Machine: {data['machine']}; {data['date']}; git {data['git']}; load average "
              f"{la(data['loadavg_start'])} at the start, {la(data['loadavg_end'])} at the end "
-             f"(1/5/15 min). Shared, noisy machine (2 cores, other work running): single runs, "
-             f"expect ±10–20 %, more for np 2.\n")
+             f"(1/5/15 min). Shared, noisy machine (2 cores): MACHDYN single runs, GSPH the median "
+             f"of {data.get('repeat', 1)} interleaved rounds; expect ±10–20 % on single runs, "
+             f"more for np 2.\n")
     L.append("| case | particles | np | steps | mean dt [s] | loop [s] | CPU use | particle-steps/s "
              "| resets | reset s (% loop) | ordinary-step p-steps/s | max partners "
              "| mem LAMMPS kB/p | mem RSS kB/p |")
@@ -370,7 +398,8 @@ def markdown(data):
     for s in data["sizes"]:
         for key, d in s["runs"].items():
             code = key.rsplit("_np", 1)[0]
-            rs = (f"{d['reset_s']:.2f} ({100 * d['reset_frac']:.0f} %)" if "reset_s" in d else "–")
+            rs = (f"{d['reset_s']:.2f} ({100 * d['reset_s'] / d['loop_s']:.0f} %)"
+                  if "reset_s" in d else "–")
             L.append(f"| {code} | {d['atoms']} | {d['np']} | {d['steps']} | {fmt(d['dt_last'])} "
                      f"| {d['loop_s']:.2f} | {fmt(d.get('cpu_use_pct'), '{:.0f} %')} | {d['psps']:.3g} "
                      f"| {d.get('resets', '–')} | {rs} "
@@ -382,7 +411,7 @@ def markdown(data):
              "of what an idle machine would show:\n")
     L.append("| particles | gsph/tlsph throughput np1 | np2 | time-to-solution ratio, own steps "
              "(tlsph loop / gsph cfl 0.3 loop) | 2-rank efficiency tlsph | gsph "
-             "| gsph reset cost µs/particle | gsph reset % of loop np1 |")
+             "| gsph reset cost µs/particle | gsph reset % of loop np1 (median of rounds) |")
     L.append("|---|---|---|---|---|---|---|---|")
     for s in data["sizes"]:
         rt, ef = s.get("ratio_gsph_tlsph", {}), s.get("efficiency_np2", {})
@@ -407,6 +436,19 @@ def markdown(data):
             L.append(f"| {code} | {d['atoms']} | {d['np']} | " +
                      " | ".join(fmt(b.get(k, {}).get("pct"), "{:.1f}") for k in SECTIONS) + " |")
     L.append("")
+    if any(len(s["runs"].get("gsph_np1", {}).get("loop_s_all", [])) > 1 for s in data["sizes"]):
+        L.append("GSPH rounds (np 1 and np 2 interleaved; the tables above show the median run, "
+                 "the 2-rank efficiency is the median of the rounds' pairs):\n")
+        L.append("| particles | np1 loop s | np2 loop s | 2-rank efficiency | reset % of loop np1 |")
+        L.append("|---|---|---|---|---|")
+        sl = lambda v, f: " / ".join(f.format(x) for x in v)
+        for s in data["sizes"]:
+            g1, g2 = s["runs"].get("gsph_np1", {}), s["runs"].get("gsph_np2", {})
+            L.append(f"| {s['particles']} | {sl(g1.get('loop_s_all', []), '{:.2f}')} "
+                     f"| {sl(g2.get('loop_s_all', []), '{:.2f}')} "
+                     f"| {sl(s.get('efficiency_np2_rounds', []), '{:.0%}')} "
+                     f"| {sl([100 * x for x in g1.get('reset_frac_all', [])], '{:.1f}')} |")
+        L.append("")
     mm = data.get("marginal_memory_kb_per_particle", {})
     if mm:
         L.append("Memory per additional particle (kB, smallest to largest size; per rank):\n")
@@ -459,7 +501,7 @@ def targets(data):
     fr = [s["runs"][k]["reset_frac"] for s in data["sizes"] for k in s["runs"]
           if k.startswith("gsph_np") and "reset_frac" in s["runs"][k]]
     if fr:
-        out["resets < 20% of run"] = {"met": max(fr) < 0.2, "value": "max %.0f %%" % (100 * max(fr))}
+        out["resets < 20% of run"] = {"met": max(fr) < 0.2, "value": "max %.1f %% (medians of rounds)" % (100 * max(fr))}
     if "efficiency_np2" in big:
         e, ec = big["efficiency_np2"]["gsph"], big["efficiency_np2_cpu"]["gsph"]
         out[f"2-rank efficiency >= 85% at {big['particles']} particles"] = {
@@ -516,6 +558,8 @@ def main():
     ap.add_argument("--steps", type=int, help="steps for every size (default per size)")
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2], help="rank counts (1 2)")
     ap.add_argument("--perf", action="store_true", help="perf record the serial gsph runs")
+    ap.add_argument("--repeat", type=int, help="interleaved rounds of the gsph runs (default 3, "
+                    "--quick 1)")
     ap.add_argument("--lmp", help="lmp binary (default $GSPH_LMP or build/lmp)")
     ap.add_argument("--reuse", action="store_true",
                     help="re-report from the logs of a previous run (runs only what is missing)")
@@ -552,11 +596,12 @@ def main():
             "settings": {"dx": DX, "E": E, "nu": NU, "rho": RHO, "v_ramp": V_RAMP, "every": EVERY,
                          "tlsph_safety": TLSPH_SAFETY, "gsph_cfl": GSPH_CFL,
                          "gsph_support": 2.0, "tlsph_kernel_radius": 2.01, "quick": a.quick},
-            "sizes": []}
+            "sizes": [], "repeat": a.repeat or (1 if a.quick else 3)}
     for n in sizes:
         steps = a.steps or table.get(n, 300)
         log(f"size {n}^3 = {n ** 3} particles, {steps} steps")
-        data["sizes"].append(bench_size(lmp, n, steps, a.np, out / tag, a.perf, log))
+        data["sizes"].append(bench_size(lmp, n, steps, a.np, out / tag, a.perf, log,
+                                        data["repeat"]))
     data["loadavg_end"] = os.getloadavg()
     data["total_wall_s"] = time.perf_counter() - t0
     prev = out / f"{tag}.json"

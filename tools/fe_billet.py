@@ -6,9 +6,11 @@ Kirchhoff stress is tau = mu (b - I) + lambda ln J I), on a quarter of the bille
 planes x = 0 and y = 0, sticking platen at y = L/2: u_x = 0, u_y prescribed), quadratic
 triangles (scikit-fem), full Newton with the exact tangent, strain steps that halve when Newton
 fails. The run ends where Newton can no longer be made to converge or an element inverts.
-There is no contact: from the strain where the side surface first reaches the platen plane
-beyond the corner (fold-over, recorded) it passes through the platen, and the force is no
-longer a reference. Prints and writes the platen force per unit thickness against the average
+Without contact, from the strain where the side surface first reaches the platen plane beyond
+the corner (fold-over, recorded) it passes through the platen, and the force is no longer a
+reference. A second run (`contact` in the output) follows the fold: a side node that reaches
+the platen plane sticks to it from then on, as fix gsph/wall stick holds any particle that
+reaches it. Prints and writes the platen force per unit thickness against the average
 strain (columns: strain, force, min J, how far the side surface is beyond the platen plane
 as a fraction of the gap), and the strain at which the tangent of the frictionless model
 turns singular along the exact homogeneous solution (the discrete surface bifurcation).
@@ -54,12 +56,13 @@ def _model(n, slip=False, inset=0.0):
         Fi = np.array([[F[1, 1], -F[0, 1]], [-F[1, 0], F[0, 0]]]) / J
         return F, J, Fi
 
+    def piola(F, J, Fi):    # first Piola-Kirchhoff stress of the package's neo-Hookean
+        FiT = np.swapaxes(Fi, 0, 1)
+        return mu * (F - FiT) + lam * np.log(J) * FiT
+
     @LinearForm
     def residual(v, w):
-        F, J, Fi = kinematics(w)
-        FiT = np.swapaxes(Fi, 0, 1)
-        P = mu * (F - FiT) + lam * np.log(J) * FiT
-        return ddot(P, grad(v))
+        return ddot(piola(*kinematics(w)), grad(v))
 
     def mat(a, b):    # (2,2,...) @ (2,2,...)
         return np.einsum("ij...,jk...->ik...", a, b)
@@ -83,8 +86,26 @@ def _model(n, slip=False, inset=0.0):
     fixed = np.unique(np.concatenate([left, bottom, top_y] + ([] if slip else [top_x])))
     side_y = dofs(lambda x: np.isclose(x[0], h)).all("u^2")
     side_y = side_y[basis.doflocs[1, side_y] < hy - 1e-9]    # not the corner itself
-    return dict(h=h, hy=hy, mesh=mesh, basis=basis, kinematics=kinematics, residual=residual,
+    return dict(h=h, hy=hy, mesh=mesh, basis=basis, kinematics=kinematics, piola=piola,
+                residual=residual,
                 tangent=tangent, top_y=top_y, fixed=fixed, side_y=side_y)
+
+
+def virial_force(m, u, gap):
+    """Platen force of the whole billet from the stresses: in equilibrium the integral of
+    sigma_yy over the current quarter equals gap x (force on its platen), since only the platen
+    and what sticks to it (at y = gap) carry y-traction at y != 0. Independent of the reactions,
+    so it checks that they hold everything the platen pushes (contact nodes included)."""
+    from skfem import Functional, asm
+
+    @Functional
+    def syy_da(w):    # sigma da = P F^T dA
+        F, J, Fi = m["kinematics"](w)
+        P = m["piola"](F, J, Fi)
+        return P[1, 0] * F[1, 0] + P[1, 1] * F[1, 1]
+
+    basis = m["basis"]
+    return -2.0 * float(asm(syy_da, basis, u=basis.interpolate(u))) / gap
 
 
 def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
@@ -120,8 +141,13 @@ def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
     return 0.5 * (a_ + b_)
 
 
-def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0):
-    """Platen force against the average strain of the whole billet (platen travel / L)."""
+def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0,
+          contact=False, state=None):
+    """Platen force against the average strain of the whole billet (platen travel / L).
+    contact: side-surface nodes that reach the platen plane stick to it from then on (the
+    step is solved again with them held on the plane where they reached it), so the fold-over
+    is followed instead of passing through the platen; their reactions count in the platen
+    force."""
     from skfem import asm, condense, solve as lin_solve
 
     m = _model(n, slip, inset)
@@ -133,11 +159,19 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
     u = np.zeros(basis.N)
     rows, strain, step = [], 0.0, d_strain
     fold_at = None
+    side_x = side_y - 1    # interleaved dofs: x of a node just before its y
+    assert np.allclose(basis.doflocs[:, side_x], basis.doflocs[:, side_y])
+    held = np.zeros(len(side_y), bool)    # side nodes stuck to the platen
+    x_held = np.zeros(len(side_y))         # their x displacement, frozen at contact
     while strain < strain_end - 1e-12 and step > 1e-4:
         target = min(strain + step, strain_end)
+        gap = hy - h * target    # platen plane (of the held material) at the end of the step
         trial = u.copy()
         # start from the last converged state with the platen moved to its new position
         trial[top_y] = -target * h
+        trial[side_y[held]] = gap - y0_side[held]
+        trial[side_x[held]] = x_held[held]
+        D = np.unique(np.concatenate([fixed, side_y[held], side_x[held]]))
         ok, Jq = False, None
         for _ in range(30):
             ut = basis.interpolate(trial)
@@ -145,7 +179,7 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
                 break
             K = asm(tangent, basis, u=ut)
             r = asm(residual, basis, u=ut)
-            du = lin_solve(*condense(K, -r, D=fixed))
+            du = lin_solve(*condense(K, -r, D=D))
             trial += du
             if np.linalg.norm(du) < 1e-10 * max(1.0, np.linalg.norm(trial)):
                 Jq = np.array(kinematics({"u": basis.interpolate(trial)})[1])
@@ -154,24 +188,37 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
         if not ok:
             step *= 0.5
             continue
+        ys = y0_side + trial[side_y]
+        arrived = ~held & (ys >= gap)
+        if contact and arrived.any():
+            # these nodes reached the platen during the step: hold them where they are (on the
+            # plane) and solve the step again
+            held |= arrived
+            x_held[arrived] = trial[side_x[arrived]]
+            continue
         u, strain = trial, target
         r = asm(residual, basis, u=basis.interpolate(u))
         # quarter model: the platen force on half the width; x2 for the whole platen
-        force = -2.0 * float(r[top_y].sum())
+        force = -2.0 * float(r[top_y].sum() + r[side_y[held]].sum())
         Jmin = float(Jq.min())    # of the converged state, checked above
-        gap = hy - h * strain    # platen plane (of the held material)
-        ys = y0_side + u[side_y]
-        # a side node at or beyond the platen plane: the surface has folded onto it (no
-        # contact here, so the solution is not valid beyond)
-        if fold_at is None and (ys >= gap).any():
+        free = ~held
+        # a free side node at or beyond the platen plane: the surface has folded onto it
+        # (without contact the solution is not valid beyond)
+        if fold_at is None and (ys[free] >= gap).any():
             fold_at = strain
-        rows.append([strain, force, Jmin, float((ys - gap).max() / gap)])
+        beyond = float((ys[free] - gap).max() / gap) if free.any() else 0.0
+        rows.append([strain, force, Jmin, beyond] + ([int(held.sum())] if contact else []))
         if verbose:
             print(f"strain {strain:.4f}  force {force:.5g}  min J {Jmin:.3f}  "
-                  f"side above platen {rows[-1][3]:+.4f} of the gap", flush=True)
+                  f"side above platen {beyond:+.4f} of the gap"
+                  + (f"  side nodes on the platen {int(held.sum())}" if contact else ""),
+                  flush=True)
         step = min(d_strain, 2.0 * step)
+    if state is not None:
+        state.update(model=m, u=u, gap=hy - h * strain)
     return {"elements": int(mesh.t.shape[1]), "element": "P2 triangles, quarter model",
-            "columns": ["strain", "force", "Jmin", "side beyond platen / gap"],
+            "columns": ["strain", "force", "Jmin", "side beyond platen / gap"]
+            + (["side nodes on the platen"] if contact else []),
             "n": n, "last_converged_strain": strain, "fold_onto_platen_at": fold_at,
             "force_strain": rows}
 
@@ -185,6 +232,10 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "examples/billet/fe_reference.json"))
     a = ap.parse_args()
     res = solve(a.n)
+    # the same billet with its side surface sticking where it folds onto the platen
+    rc = solve(a.n, verbose=False, contact=True)
+    res["contact"] = {k: rc[k] for k in ("columns", "last_converged_strain", "force_strain")}
+    print(f"with contact: last converged strain {rc['last_converged_strain']:.4f}", flush=True)
     # walls that hold whole end rows whose faces are on the platen planes hold the billet
     # half a spacing inside its ends: that billet, per particle resolution, up to its fold
     res["inset_force_strain"] = {}

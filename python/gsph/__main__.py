@@ -1,5 +1,5 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
-[--platen stick|slip|symmetric] [--stabilize ALPHA] [--np N] --out DIR"""
+[--platen stick|slip|symmetric] [--stabilize ALPHA] [--spacing C] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -22,6 +22,8 @@ def run(args):
         kw["platen"] = args.platen
     if args.stabilize is not None:
         kw["stabilize"] = args.stabilize
+    if args.spacing:
+        kw["spacing"] = args.spacing
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
@@ -30,7 +32,8 @@ def run(args):
     steps = lt[1] if lt else last_thermo_step(res.log)
     loop_s = lt[0] if lt else res.wall_s
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
-               "np": args.np, "stabilize": stabilize_used(args, kw, scene), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
+               "np": args.np, "stabilize": stabilize_used(args, kw, scene),
+               "surface_spacing": kw.get("spacing", 0.0), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
@@ -81,6 +84,9 @@ def main(argv=None):
                    help="billet platens: sticking (default), frictionless walls, or frictionless by symmetry")
     r.add_argument("--stabilize", type=float, default=None,
                    help="pair_style gsph stabilize alpha (default: the scene's; 0 = off)")
+    r.add_argument("--spacing", type=float, default=None,
+                   help="fix gsph/reference spacing C (surface-cell test no thinner than C x the "
+                   "local particle spacing; default off)")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)
@@ -91,6 +97,8 @@ def main(argv=None):
         if args.variant in ("tlsph", "ulsph") and args.platen not in (None, "stick"):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
+        if args.spacing and args.variant in ("tlsph", "ulsph"):
+            p.error(f"--spacing is a fix gsph/reference option, not for {args.variant}")
         return run(args)
     return 1
 

@@ -152,8 +152,16 @@ def plot_billet_force(dirs, out):
             ok = fs[:, 0] <= fold
             ax.plot(fs[ok, 0], fs[ok, 1], color="goldenrod", lw=4.0, ls="-", alpha=0.8, zorder=0,
                     label="sticking reference: finite elements (tools/fe_billet.py)")
-            ax.plot(fs[~ok, 0], fs[~ok, 1], color="goldenrod", lw=2.0, ls=":", zorder=0,
-                    label=f"same beyond {fold:.2f}: no contact, side surface through the platen")
+            if "contact" in fe:
+                fc = np.array(fe["contact"]["force_strain"])
+                fc = fc[fc[:, 0] >= fold]
+                ax.plot(fc[:, 0], fc[:, 1], color="goldenrod", lw=2.0, ls="--", zorder=0,
+                        label=f"same beyond {fold:.2f}: the folded side surface sticks to the "
+                              f"platen (to {fe['contact']['last_converged_strain']:.2f})")
+            else:
+                ax.plot(fs[~ok, 0], fs[~ok, 1], color="goldenrod", lw=2.0, ls=":", zorder=0,
+                        label=f"same beyond {fold:.2f}: no contact, side surface through the "
+                              f"platen")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fmax = 0.0
     for k, r in enumerate(runs):

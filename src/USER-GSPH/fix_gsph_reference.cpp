@@ -100,6 +100,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       prune_tol = utils::numeric(FLERR, val, false, lmp);
       if (prune_tol < 0.0 || prune_tol >= 1.0)
         error->all(FLERR, iarg + 1, "Fix gsph/reference: prune must be in [0,1)");
+    } else if (kw == "spacing") {
+      spacing_factor = utils::numeric(FLERR, val, false, lmp);
+      if (spacing_factor < 0.0)
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: spacing must be >= 0, not {}", val);
     } else if (kw == "shape") {
       store_shape = utils::logical(FLERR, val, false, lmp) ? 1 : 0;
     } else if (kw == "rcond") {
@@ -585,9 +589,13 @@ double FixGSPHReference::scni_cell(int i, int n)
   double Finv[9];
   GSPH::inv3(Fa, Finv);
   GSPH::VoronoiCell &cell = buf_cell;
-  const int status = GSPH::voronoi_cell_deformed(
-      dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
-      cell, *work);
+  const auto *cand = reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3);
+  // optionally no thinner surface-cell test than the particles around are apart: F_acc can
+  // be, after many resets at large distortion, and would clip interior cells
+  const double spacing =
+      spacing_factor > 0.0 ? spacing_factor * GSPH::local_spacing(dim, n - 1, cand) : 0.0;
+  const int status = GSPH::voronoi_cell_deformed(dim, ORIGIN, n - 1, cand, Finv, 0.5 * s0, cell,
+                                                 *work, nullptr, spacing);
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);

@@ -87,9 +87,10 @@ class FixGSPHReference : public Fix {
   int grow_support;
   int store_shape;    // keep N_J(X_I) per partner (for pair stabilization)
   double **nshape;
-  double **dacc;              // non-affine deviation carried over resets (stabilization)
-  double prune_tol;           // drop partners with |B_IJ| below this fraction of the largest
-  double cell_ratio = 1.0;    // sum of cell volumes / sum of particle volumes at the last build
+  double **dacc;                  // non-affine deviation carried over resets (stabilization)
+  double prune_tol;               // drop partners with |B_IJ| below this fraction of the largest
+  double spacing_factor = 0.0;    // surface-cell test: loose bound >= this x local spacing
+  double cell_ratio = 1.0;        // sum of cell volumes / sum of particle volumes at the last build
   bigint nfallback_local,
       nfallback;    // particles that fell back to the nodal gradient
   GSPH::SmoothingWork *work;

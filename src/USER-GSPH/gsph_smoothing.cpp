@@ -17,6 +17,8 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -432,30 +434,64 @@ namespace {
     return voronoi_cell(dim, xi, n, xj, b2, cell, work, G2);
   }
 
-  // The plain two-pass construction: the box cut by the loose parallelepiped, then (free
-  // surface) the whole cell again with the tight one. Robust; voronoi_cell_deformed falls
-  // back to it.
+  // The loose parallelepiped x = F y, |y|_inf <= 2h, with every singular value of F raised to
+  // at least spacing / 2h (F = U S V^T -> U max(S, spacing / 2h) V^T, in-plane in 2D); false
+  // (F unchanged) if none is below. It still contains the tight one: x = F y, |y|_inf <= h, is
+  // F' y' with y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
+  bool widen_loose(int dim, double F[9], double half, double spacing)
+  {
+    const double floor = spacing / (2.0 * half);
+    if (dim == 3) {
+      Eigen::Matrix3d M;
+      M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Vector3d sv = svd.singularValues();
+      if (!(sv.minCoeff() < floor)) return false;
+      sv = sv.cwiseMax(floor);
+      const Eigen::Matrix3d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) F[3 * a + b] = W(a, b);
+      return true;
+    }
+    Eigen::Matrix2d M;
+    M << F[0], F[1], F[3], F[4];
+    Eigen::JacobiSVD<Eigen::Matrix2d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector2d sv = svd.singularValues();
+    if (!(sv.minCoeff() < floor)) return false;
+    sv = sv.cwiseMax(floor);
+    const Eigen::Matrix2d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
+    F[0] = W(0, 0);
+    F[1] = W(0, 1);
+    F[3] = W(1, 0);
+    F[4] = W(1, 1);
+    return true;
+  }
+
+  // The plain two-pass construction: the box cut by the loose parallelepiped (FinvL = its F^-1
+  // at half-width h, so Gl = FinvL / 2h), then (free surface) the whole cell again with the tight
+  // one. Robust; voronoi_cell_deformed falls back to it.
   int deformed_two_pass(int dim, const double xi[3], int n, const double (*xj)[3],
-                        const double Finv[9], double half, double box, VoronoiCell &cell,
-                        SmoothingWork &work, bool *surface)
+                        const double Finv[9], const double FinvL[9], double half, double box,
+                        VoronoiCell &cell, SmoothingWork &work, bool *surface)
   {
     double Gl[9], Gt[9];
     for (int k = 0; k < 9; ++k) {
       Gt[k] = Finv[k] / half;
-      Gl[k] = 0.5 * Gt[k];
+      Gl[k] = 0.5 * (FinvL[k] / half);
     }
     return two_pass(dim, xi, n, xj, box, Gl, box, Gt, cell, work, surface);
   }
 
+  // FinvL: F^-1 of the loose parallelepiped (Finv itself unless widened)
   int deformed_fast(int dim, const double xi[3], int n, const double (*xj)[3], const double Finv[9],
-                    double half, VoronoiCell &cell, SmoothingWork &work, bool *surface,
-                    double *box_out)
+                    const double FinvL[9], double half, VoronoiCell &cell, SmoothingWork &work,
+                    bool *surface, double *box_out)
   {
     if (surface) *surface = false;
     // parallelepiped x = F y, |y|_inf <= h  <=>  |(1/h) F^-1 x|_inf <= 1
-    if (!(std::fabs(det3(Finv)) > 0.0)) return VORO_BAD_INPUT;
+    if (!(std::fabs(det3(Finv)) > 0.0) || !(std::fabs(det3(FinvL)) > 0.0)) return VORO_BAD_INPUT;
     double F[9];
-    inv3(Finv, F);
+    inv3(FinvL, F);
     // |x_a| <= 2h sum_b |F_ab| on the loose parallelepiped: the scale of the frame
     double box = 0.0;
     for (int a = 0; a < dim; ++a) {
@@ -479,12 +515,12 @@ namespace {
     if (dim == 3) {
       for (int k = 0; k < 9; ++k) Am[k] = sc * F[k];
     } else {
-      const double d2 = Finv[0] * Finv[4] - Finv[1] * Finv[3];
+      const double d2 = FinvL[0] * FinvL[4] - FinvL[1] * FinvL[3];
       if (!(std::fabs(d2) > 0.0)) return VORO_BAD_INPUT;
-      Am[0] = sc * Finv[4] / d2;
-      Am[1] = -sc * Finv[1] / d2;
-      Am[3] = -sc * Finv[3] / d2;
-      Am[4] = sc * Finv[0] / d2;
+      Am[0] = sc * FinvL[4] / d2;
+      Am[1] = -sc * FinvL[1] / d2;
+      Am[3] = -sc * FinvL[3] / d2;
+      Am[4] = sc * FinvL[0] / d2;
     }
     if (det3(Am) < 0.0)
       for (int a = 0; a < 3; ++a) Am[3 * a] = -Am[3 * a];
@@ -513,16 +549,45 @@ namespace {
 
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface)
+                          bool *surface, double spacing)
 {
+  // the loose bound, widened where F is thinner than the particles' spacing
+  double FinvW[9];
+  const double *FinvL = Finv;
+  if (spacing > 0.0 && std::fabs(det3(Finv)) > 0.0) {
+    double F[9];
+    inv3(Finv, F);
+    if (widen_loose(dim, F, half, spacing)) {
+      inv3(F, FinvW);
+      FinvL = FinvW;
+    }
+  }
   double box = 0.0;
-  const int st = deformed_fast(dim, xi, n, xj, Finv, half, cell, work, surface, &box);
+  const int st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, surface, &box);
   // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
   // medium Taylor bar at its first reset), or voro++ can miss a tight plane altogether (a
   // surface cell of a vibrating 16^3 block, half again too large): redo such a cell the plain way
   if (st == VORO_DEGENERATE && box > 0.0)
-    return deformed_two_pass(dim, xi, n, xj, Finv, half, box, cell, work, surface);
+    return deformed_two_pass(dim, xi, n, xj, Finv, FinvL, half, box, cell, work, surface);
   return st;
+}
+
+double local_spacing(int dim, int n, const double (*xj)[3])
+{
+  const int k = 2 * dim;
+  double best[6];    // the k smallest squared distances, ascending
+  int nb = 0;
+  for (int j = 0; j < n; ++j) {
+    const double r2 =
+        xj[j][0] * xj[j][0] + xj[j][1] * xj[j][1] + (dim == 3 ? xj[j][2] * xj[j][2] : 0.0);
+    if (r2 == 0.0 || (nb == k && r2 >= best[k - 1])) continue;
+    int q = nb < k ? nb++ : k - 1;
+    for (; q > 0 && best[q - 1] > r2; --q) best[q] = best[q - 1];
+    best[q] = r2;
+  }
+  double sum = 0.0;
+  for (int q = 0; q < nb; ++q) sum += std::sqrt(best[q]);
+  return nb > 0 ? sum / nb : 0.0;
 }
 
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],

@@ -166,6 +166,11 @@ def test_error_unknown_keyword(lmp):
     assert "Unknown fix gsph/reference keyword: evry" in msg
 
 
+def test_error_negative_spacing(lmp):
+    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference spacing -1\n")
+    assert "spacing must be >= 0, not -1" in msg
+
+
 def test_error_unknown_kernel(lmp):
     msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference kernel lagrangian\n")
     assert "unknown kernel lagrangian" in msg

@@ -90,7 +90,41 @@ def test_surface_moduli_are_the_derivatives_of_the_package_stress():
                         assert fd == pytest.approx(A0[p, i, q, j], abs=1e-7)
 
 
-def test_sticking_billet_force_against_finite_elements(tmp_path):
+def _fe(contact=False):
+    fe = json.loads((ROOT / "examples/billet/fe_reference.json").read_text())
+    return np.array(fe["contact"]["force_strain"] if contact else fe["force_strain"]), fe
+
+
+def _stick_run(tmp_path_factory, variant):
+    pytest.importorskip("lammps")
+    out = tmp_path_factory.mktemp(f"stick-{variant}")
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "medium",
+                    "--variant", variant, "--out", str(out)], check=True, cwd=ROOT,
+                   env=mpirun_env(), capture_output=True, text=True, timeout=600)
+    return out
+
+
+@pytest.fixture(scope="module")
+def medium_stick(tmp_path_factory):
+    """The medium sticking billet (updated+SCNI), run once for the tests below."""
+    return _stick_run(tmp_path_factory, "updated")
+
+
+def _mean_ratios(out, ref, lo, hi):
+    """Mean over lo <= strain <= hi of the wall reaction and of the force from the stresses
+    (fvir, -sum sigma_yy V / gap), each divided by the reference force at the same strain."""
+    fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
+    m = (fs[:, 0] >= lo) & (fs[:, 0] <= hi)
+    assert m.sum() >= 20
+    wall = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
+    col = read_table(out / "table.txt")
+    strain, fvir = col["strain"], col["fvir"]
+    m = (strain >= lo) & (strain <= hi)
+    stress = fvir[m] / np.interp(strain[m], ref[:, 0], ref[:, 1])
+    return wall.mean(), stress.mean()
+
+
+def test_sticking_billet_force_against_finite_elements(medium_stick):
     """Sticking platens: the platen force of the medium billet against the finite-element
     reference (examples/billet/fe_reference.json, tools/fe_billet.py; 16 vs 8 elements per
     quarter side differ by under 2 % here), from 0.05 to 0.145, before the finite-element side
@@ -99,25 +133,65 @@ def test_sticking_billet_force_against_finite_elements(tmp_path):
     held half a spacing inside its ends: the finite elements of that billet are 3.7 % stiffer
     at this resolution). The wall reaction oscillates by about 20 % from sample to sample, so
     the test takes mean ratios over the range: wall reaction (measured +5.7 %) within 15 %, and
-    the force from the stresses (fvir, -sum sigma_yy V / gap; measured +2.8 %) within 5 %."""
-    pytest.importorskip("lammps")
-    fe = json.loads((ROOT / "examples/billet/fe_reference.json").read_text())
-    ref = np.array(fe["force_strain"])
+    the force from the stresses (fvir; measured +2.8 %) within 5 %. Beyond the fold, against
+    the finite elements whose folded side surface sticks to the platen (16 and 8 elements
+    within 0.7 % to 0.7), from 0.15 to 0.45: the stresses within 5 % (measured -2.3 %)."""
+    ref, fe = _fe()
     assert fe["fold_onto_platen_at"] >= 0.145
-    out = tmp_path / "stick"
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "medium",
+    wall, stress = _mean_ratios(medium_stick, ref, 0.05, 0.145)
+    assert abs(wall - 1.0) < 0.15, wall
+    assert abs(stress - 1.0) < 0.05, stress
+    ref_c, _ = _fe(contact=True)
+    assert np.interp(0.1, ref_c[:, 0], ref_c[:, 1]) == pytest.approx(
+        np.interp(0.1, ref[:, 0], ref[:, 1]), rel=1e-12)    # the same solution before the fold
+    _, stress = _mean_ratios(medium_stick, ref_c, 0.15, 0.45)
+    assert abs(stress - 1.0) < 0.05, stress
+
+
+@pytest.mark.xfail(strict=True, reason="updated-Lagrangian resets clip distorted interior cells "
+                   "as if at a free surface: the cells cover less than the body (0.76 of the "
+                   "particle volumes at 0.55, coarse) and the wall reaction falls 31 % below the "
+                   "finite elements by 0.45-0.55 (examples/billet/README.md)")
+def test_sticking_billet_wall_reaction_at_large_strain(medium_stick):
+    """The wall reaction of the medium updated billet within 15 % of the finite elements with
+    contact from 0.45 to 0.55 (measured -31 %; the stresses give -3 %)."""
+    ref_c, _ = _fe(contact=True)
+    wall, _ = _mean_ratios(medium_stick, ref_c, 0.45, 0.55)
+    assert abs(wall - 1.0) < 0.15, wall
+
+
+def test_spacing_keeps_the_cells_and_the_force_at_large_strain(tmp_path):
+    """fix gsph/reference spacing 1 (surface-cell test no thinner than the local spacing): the
+    coarse updated billet's wall reaction from 0.3 to 0.48 within 10 % of the finite elements
+    with contact (measured +3.3 %; without the option the cells lose a quarter of the billet
+    by 0.55 and the medium wall reaction falls 31 % below them, the expected failure above).
+    It trips earlier: asserted past 0.45 (measured 0.49)."""
+    pytest.importorskip("lammps")
+    out = tmp_path / "spacing"
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--spacing", "1",
                     "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
                    capture_output=True, text=True, timeout=600)
-    fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
-    m = (fs[:, 0] >= 0.05) & (fs[:, 0] <= 0.145)
-    assert m.sum() >= 20
-    ratio = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
-    assert abs(ratio.mean() - 1.0) < 0.15, ratio.mean()
-    col = read_table(out / "table.txt")
-    strain, fvir = col["strain"], col["fvir"]
-    m = (strain >= 0.05) & (strain <= 0.145)
-    ratio_s = fvir[m] / np.interp(strain[m], ref[:, 0], ref[:, 1])
-    assert abs(ratio_s.mean() - 1.0) < 0.05, ratio_s.mean()
+    assert "spacing 1.0" in (out / "in.billet").read_text()
+    s = json.loads((out / "summary.json").read_text())
+    assert s["surface_spacing"] == 1.0 and s["max_stable_strain"] > 0.45
+    ref_c, _ = _fe(contact=True)
+    wall, _ = _mean_ratios(out, ref_c, 0.3, 0.48)
+    assert abs(wall - 1.0) < 0.10, wall
+
+
+def test_total_lagrangian_billet_follows_the_finite_elements_through_the_fold(tmp_path_factory):
+    """The total-Lagrangian kernel (stabilized, never reset) on the medium sticking billet:
+    past strain 0.6 (measured 0.67), and its wall reaction within 10 % of the finite elements
+    with contact in each strain band 0.15-0.3 / 0.3-0.45 / 0.45-0.6 (measured +5.0 / -0.7 /
+    -2.1 %)."""
+    out = _stick_run(tmp_path_factory, "total")
+    s = json.loads((out / "summary.json").read_text())
+    assert s["max_stable_strain"] > 0.6
+    ref_c, _ = _fe(contact=True)
+    for lo, hi in ((0.15, 0.3), (0.3, 0.45), (0.45, 0.6)):
+        wall, stress = _mean_ratios(out, ref_c, lo, hi)
+        assert abs(wall - 1.0) < 0.10, (lo, hi, wall)
+        assert abs(stress - 1.0) < 0.10, (lo, hi, stress)
 
 
 @pytest.mark.parametrize("variant,reach", [("tlsph", 0.4), ("ulsph", 0.4)])

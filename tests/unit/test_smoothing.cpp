@@ -424,6 +424,68 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
     }
 }
 
+// local_spacing: the mean distance to the 2 dim nearest points. A lattice compressed to 0.45 in
+// y: 2 at 0.45 dx, 2 at 0.9 dx and (3D) 2 of the 4 at dx.
+TEST(Voronoi, LocalSpacingOfCompressedLattice)
+{
+  for (int dim : {2, 3}) {
+    Cloud c = make_block(dim, 5, 2.0 * DX);
+    for (auto &x : c.x) x[1] *= 0.45;
+    int centre = -1;
+    for (int i = 0; i < c.size(); ++i)
+      if (c.depth(i) == 2) centre = i;
+    std::vector<Vec3> rel;
+    for (const auto &x : c.x)
+      rel.push_back({x[0] - c.x[centre][0], x[1] - c.x[centre][1], x[2] - c.x[centre][2]});
+    const double expect = dim == 2 ? 0.5 * (0.45 + 0.9) * DX : (0.45 + 0.9 + 1.0) / 3.0 * DX;
+    EXPECT_NEAR(
+        local_spacing(dim, (int) rel.size(), reinterpret_cast<const double(*)[3]>(rel.data())),
+        expect, 1e-15 * DX);
+  }
+}
+
+// The surface-cell test of voronoi_cell_deformed is the loose parallelepiped (twice the
+// deformed initial cell F_acc). Where F_acc says the material is thinner than the particles
+// around are apart (here: F_acc compresses y to 0.2, the lattice only to 0.45), interior cells
+// reach it and are clipped to the tight one, leaving the cells short of the body. With spacing
+// (the loose bound no thinner than the local spacing) interior cells stay whole, exactly the
+// lattice cell, while the surface layer is still found and cut as before.
+TEST(Voronoi, DeformedCellSpacingKeepsInteriorCellsWhole)
+{
+  for (int dim : {2, 3}) {
+    Cloud c = make_block(dim, dim == 2 ? 9 : 5, 2.0 * DX);
+    for (auto &x : c.x) x[1] *= 0.45;
+    const double Finv[9] = {1.0, 0.0, 0.0, 0.0, 1.0 / 0.2, 0.0, 0.0, 0.0, 1.0};
+    const double half = 0.5 * DX, exact = 0.45 * std::pow(DX, dim);
+    SmoothingWork work;
+    int clipped = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      std::vector<Vec3> rel;
+      for (int j = 0; j < c.size(); ++j)
+        if (j != i)
+          rel.push_back({c.x[j][0] - c.x[i][0], c.x[j][1] - c.x[i][1], c.x[j][2] - c.x[i][2]});
+      const auto *xr = reinterpret_cast<const double(*)[3]>(rel.data());
+      const double xi[3] = {0.0, 0.0, 0.0};
+      const int n = (int) rel.size();
+      VoronoiCell plain, wide;
+      bool s_plain = false, s_wide = false;
+      ASSERT_EQ(voronoi_cell_deformed(dim, xi, n, xr, Finv, half, plain, work, &s_plain), VORO_OK);
+      ASSERT_EQ(voronoi_cell_deformed(dim, xi, n, xr, Finv, half, wide, work, &s_wide,
+                                      local_spacing(dim, n, xr)),
+                VORO_OK);
+      if (c.depth(i) > 0) {
+        clipped += s_plain && plain.volume < 0.99 * exact;
+        EXPECT_FALSE(s_wide) << "particle " << i;
+        EXPECT_NEAR(wide.volume, exact, 1e-12 * exact) << "particle " << i;
+      } else {
+        EXPECT_TRUE(s_wide) << "particle " << i;
+        EXPECT_NEAR(wide.volume, plain.volume, 1e-12 * exact) << "particle " << i;
+      }
+    }
+    EXPECT_GT(clipped, 0);    // the failure the option is for
+  }
+}
+
 // the deformed cell of a recorded particle (3D, candidates relative to it)
 static int recorded_cell(int n, const double (*x)[3], const double *finv, double half,
                          VoronoiCell &cell, bool &surface)
