@@ -589,13 +589,11 @@ double FixGSPHReference::scni_cell(int i, int n)
   double Finv[9];
   GSPH::inv3(Fa, Finv);
   GSPH::VoronoiCell &cell = buf_cell;
-  const auto *cand = reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3);
   // optionally no thinner surface-cell test than the particles around are apart: F_acc can
   // be, after many resets at large distortion, and would clip interior cells
-  const double spacing =
-      spacing_factor > 0.0 ? spacing_factor * GSPH::local_spacing(dim, n - 1, cand) : 0.0;
-  const int status = GSPH::voronoi_cell_deformed(dim, ORIGIN, n - 1, cand, Finv, 0.5 * s0, cell,
-                                                 *work, nullptr, spacing);
+  const int status = GSPH::voronoi_cell_deformed(
+      dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
+      cell, *work, nullptr, spacing_factor);
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);

@@ -436,8 +436,10 @@ namespace {
 
   // The loose parallelepiped x = F y, |y|_inf <= 2h, with every singular value of F raised to
   // at least spacing / 2h (F = U S V^T -> U max(S, spacing / 2h) V^T, in-plane in 2D); false
-  // (F unchanged) if none is below. It still contains the tight one: x = F y, |y|_inf <= h, is
+  // (F unchanged) unless one is clearly below (by WIDEN_MARGIN: lattice-like cells, as thin as
+  // their spacing, keep their bound and their bits). It still contains the tight one: x = F y, |y|_inf <= h, is
   // F' y' with y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
+  constexpr double WIDEN_MARGIN = 0.8;
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
     const double floor = spacing / (2.0 * half);
@@ -446,7 +448,7 @@ namespace {
       M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
       Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
       Eigen::Vector3d sv = svd.singularValues();
-      if (!(sv.minCoeff() < floor)) return false;
+      if (!(sv.minCoeff() < WIDEN_MARGIN * floor)) return false;
       sv = sv.cwiseMax(floor);
       const Eigen::Matrix3d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
       for (int a = 0; a < 3; ++a)
@@ -457,7 +459,7 @@ namespace {
     M << F[0], F[1], F[3], F[4];
     Eigen::JacobiSVD<Eigen::Matrix2d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Vector2d sv = svd.singularValues();
-    if (!(sv.minCoeff() < floor)) return false;
+    if (!(sv.minCoeff() < WIDEN_MARGIN * floor)) return false;
     sv = sv.cwiseMax(floor);
     const Eigen::Matrix2d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
     F[0] = W(0, 0);
@@ -549,21 +551,26 @@ namespace {
 
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface, double spacing)
+                          bool *surface, double spacing_factor)
 {
-  // the loose bound, widened where F is thinner than the particles' spacing
+  double box = 0.0;
+  bool surf = false;
+  int st = deformed_fast(dim, xi, n, xj, Finv, Finv, half, cell, work, &surf, &box);
+  // A cell that reaches the loose bound is taken for a surface cell. Where F is clearly thinner
+  // than the particles around are apart, the bound is widened to their spacing and the cell
+  // built again: an interior cell then closes inside it (interior cells never get here)
   double FinvW[9];
   const double *FinvL = Finv;
-  if (spacing > 0.0 && std::fabs(det3(Finv)) > 0.0) {
+  if (spacing_factor > 0.0 && st == VORO_OK && surf) {
     double F[9];
     inv3(Finv, F);
-    if (widen_loose(dim, F, half, spacing)) {
+    if (widen_loose(dim, F, half, spacing_factor * local_spacing(dim, xi, n, xj))) {
       inv3(F, FinvW);
       FinvL = FinvW;
+      st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, &surf, &box);
     }
   }
-  double box = 0.0;
-  const int st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, surface, &box);
+  if (surface) *surface = surf;
   // the fast path can lose a thin surface cell to round-off in the tight cut (seen on the
   // medium Taylor bar at its first reset), or voro++ can miss a tight plane altogether (a
   // surface cell of a vibrating 16^3 block, half again too large): redo such a cell the plain way
@@ -572,14 +579,15 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   return st;
 }
 
-double local_spacing(int dim, int n, const double (*xj)[3])
+double local_spacing(int dim, const double xi[3], int n, const double (*xj)[3])
 {
   const int k = 2 * dim;
   double best[6];    // the k smallest squared distances, ascending
   int nb = 0;
   for (int j = 0; j < n; ++j) {
-    const double r2 =
-        xj[j][0] * xj[j][0] + xj[j][1] * xj[j][1] + (dim == 3 ? xj[j][2] * xj[j][2] : 0.0);
+    const double dx = xj[j][0] - xi[0], dy = xj[j][1] - xi[1];
+    const double dz = dim == 3 ? xj[j][2] - xi[2] : 0.0;
+    const double r2 = dx * dx + dy * dy + dz * dz;
     if (r2 == 0.0 || (nb == k && r2 >= best[k - 1])) continue;
     int q = nb < k ? nb++ : k - 1;
     for (; q > 0 && best[q - 1] > r2; --q) best[q] = best[q - 1];

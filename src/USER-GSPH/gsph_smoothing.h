@@ -89,17 +89,17 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // starting polyhedron itself, no box); if that still clips them (free surface) they are cut
 // down to the tight one, so surface cells follow the material's deformation instead of an
 // axis-aligned box. Same cells as voronoi_cell with G = the loose and then the tight
-// parallelepiped, to round-off. spacing > 0: the loose parallelepiped is at least that
-// half-width in every direction (singular values of F raised), so an interior cell whose F
-// says it is thinner than the particles around it are apart is not taken for a surface cell.
+// parallelepiped, to round-off. spacing_factor > 0: a cell that reaches the loose bound is
+// built again in one widened to spacing_factor x local_spacing where F is clearly thinner
+// (singular values of F raised), so an interior cell whose F says it is thinner than the
+// particles around it are apart is not taken for a surface cell.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface = nullptr, double spacing = 0.0);
+                          bool *surface = nullptr, double spacing_factor = 0.0);
 
-// Mean distance from the origin of the 2 dim nearest of n points given relative to it (points at
-// the origin skipped; fewer if there are fewer): the particles' spacing around a cell, for
-// voronoi_cell_deformed's spacing.
-double local_spacing(int dim, int n, const double (*xj)[3]);
+// Mean distance from xi of the 2 dim nearest of the n points xj (points at xi skipped; fewer if
+// there are fewer): the particles' spacing around a cell (voronoi_cell_deformed).
+double local_spacing(int dim, const double xi[3], int n, const double (*xj)[3]);
 
 int voronoi_cell_adaptive(int dim, const double xi[3], int n, const double (*xj)[3],
                           double bound_interior, double bound_surface, VoronoiCell &cell,

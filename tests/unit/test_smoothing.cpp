@@ -434,22 +434,17 @@ TEST(Voronoi, LocalSpacingOfCompressedLattice)
     int centre = -1;
     for (int i = 0; i < c.size(); ++i)
       if (c.depth(i) == 2) centre = i;
-    std::vector<Vec3> rel;
-    for (const auto &x : c.x)
-      rel.push_back({x[0] - c.x[centre][0], x[1] - c.x[centre][1], x[2] - c.x[centre][2]});
     const double expect = dim == 2 ? 0.5 * (0.45 + 0.9) * DX : (0.45 + 0.9 + 1.0) / 3.0 * DX;
-    EXPECT_NEAR(
-        local_spacing(dim, (int) rel.size(), reinterpret_cast<const double(*)[3]>(rel.data())),
-        expect, 1e-15 * DX);
+    EXPECT_NEAR(local_spacing(dim, c.x[centre].data(), c.size(), c.xp()), expect, 1e-15 * DX);
   }
 }
 
 // The surface-cell test of voronoi_cell_deformed is the loose parallelepiped (twice the
 // deformed initial cell F_acc). Where F_acc says the material is thinner than the particles
 // around are apart (here: F_acc compresses y to 0.2, the lattice only to 0.45), interior cells
-// reach it and are clipped to the tight one, leaving the cells short of the body. With spacing
-// (the loose bound no thinner than the local spacing) interior cells stay whole, exactly the
-// lattice cell, while the surface layer is still found and cut as before.
+// reach it and are clipped to the tight one, leaving the cells short of the body. With a
+// spacing factor of 1 (the loose bound no thinner than the local spacing) interior cells stay
+// whole, exactly the lattice cell, while the surface layer is still found and cut as before.
 TEST(Voronoi, DeformedCellSpacingKeepsInteriorCellsWhole)
 {
   for (int dim : {2, 3}) {
@@ -470,8 +465,7 @@ TEST(Voronoi, DeformedCellSpacingKeepsInteriorCellsWhole)
       VoronoiCell plain, wide;
       bool s_plain = false, s_wide = false;
       ASSERT_EQ(voronoi_cell_deformed(dim, xi, n, xr, Finv, half, plain, work, &s_plain), VORO_OK);
-      ASSERT_EQ(voronoi_cell_deformed(dim, xi, n, xr, Finv, half, wide, work, &s_wide,
-                                      local_spacing(dim, n, xr)),
+      ASSERT_EQ(voronoi_cell_deformed(dim, xi, n, xr, Finv, half, wide, work, &s_wide, 1.0),
                 VORO_OK);
       if (c.depth(i) > 0) {
         clipped += s_plain && plain.volume < 0.99 * exact;
