@@ -37,6 +37,7 @@ import os
 import platform
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -323,7 +324,7 @@ def bench_size(lmp, n, steps, nps, outdir, perf, log, repeat=1):
         med["loop_s_all"] = [d["loop_s"] for d in runs]
         med["reset_frac_all"] = [d["reset_frac"] for d in runs]
         # the median run by loop time need not have the median reset share
-        med["reset_frac"] = median(med["reset_frac_all"])
+        med["reset_frac"] = statistics.median(med["reset_frac_all"])
         res["runs"][f"gsph_np{np}"] = med
     if 1 in nps and 2 in nps:
         res["efficiency_np2_rounds"] = [a["loop_s"] / (2 * b["loop_s"])
@@ -353,12 +354,6 @@ def parse_run(lmp, wd, script, np, perf, log, key):
     return r, wall
 
 
-def median(v):
-    v = sorted(v)
-    k = len(v) // 2
-    return v[k] if len(v) % 2 else 0.5 * (v[k - 1] + v[k])
-
-
 def ratios(res, nps):
     R = res["runs"]
     res["ratio_gsph_tlsph"] = {f"np{np}": R[f"gsph_np{np}"]["psps"] / R[f"tlsph_np{np}"]["psps"]
@@ -374,7 +369,7 @@ def ratios(res, nps):
         res["efficiency_np2_cpu"] = {c: R[f"{c}_np2"]["psps_cpu"] / (2 * R[f"{c}_np1"]["psps_cpu"])
                                      for c in ("tlsph", "gsph")}
         if res.get("efficiency_np2_rounds"):
-            res["efficiency_np2"]["gsph"] = median(res["efficiency_np2_rounds"])
+            res["efficiency_np2"]["gsph"] = statistics.median(res["efficiency_np2_rounds"])
 
 
 # ------------------------------------------------------------------ report
