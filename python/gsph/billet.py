@@ -221,7 +221,7 @@ group edge id 1:{ny}
 variable xx atom x*x
 compute edge edge reduce ave x v_xx
 variable edge equal sqrt(abs(c_edge[2]-c_edge[1]*c_edge[1]))/{dx:.12g}
-fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge){"" if symmetric else " $(v_fvir)"}" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge{"" if symmetric else " fvir"}"
+fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge){"" if symmetric else " $(v_fvir)"} $(f_ref[6])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge{"" if symmetric else " fvir"} cells"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {STRAIN_END} error continue
 compute pJ all property/atom J

@@ -160,6 +160,17 @@ def test_sticking_billet_wall_reaction_at_large_strain(medium_stick):
     assert abs(wall - 1.0) < 0.15, wall
 
 
+def test_sticking_billet_cells_fall_short_of_the_particles(medium_stick):
+    """What the expected failure above comes from: the summed cells (the force weights) of the
+    medium updated billet fall below the summed particle volumes as distorted interior cells
+    are clipped like surface cells (table column cells = fix gsph/reference f_ref[6]; measured
+    0.99 at 0.3, 0.84 at 0.45, 0.73 at 0.55)."""
+    col = read_table(medium_stick / "table.txt")
+    strain, cells = col["strain"], col["cells"]
+    assert cells[np.argmin(np.abs(strain - 0.3))] > 0.97
+    assert cells[np.argmin(np.abs(strain - 0.55))] < 0.8
+
+
 def test_spacing_keeps_the_cells_and_the_force_at_large_strain(tmp_path):
     """fix gsph/reference spacing 1 (surface-cell test no thinner than the local spacing): the
     coarse updated billet's wall reaction from 0.3 to 0.48 within 10 % of the finite elements
@@ -177,6 +188,8 @@ def test_spacing_keeps_the_cells_and_the_force_at_large_strain(tmp_path):
     ref_c, _ = _fe(contact=True)
     wall, _ = _mean_ratios(out, ref_c, 0.3, 0.48)
     assert abs(wall - 1.0) < 0.10, wall
+    cells = read_table(out / "table.txt")["cells"]
+    assert cells.min() > 0.94    # measured 0.959 at the trip
 
 
 def test_total_lagrangian_billet_follows_the_finite_elements_through_the_fold(tmp_path_factory):
