@@ -443,6 +443,23 @@ namespace {
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
     const double floor = spacing / (2.0 * half);
+    // sigma_min^2 = the least eigenvalue of F^T F, at least its least Gershgorin bound: where
+    // that clears the margin (lattice-like F), the SVD would say the same
+    double C[3][3];
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) {
+        C[a][b] = 0.0;
+        for (int k = 0; k < dim; ++k) C[a][b] += F[3 * k + a] * F[3 * k + b];
+      }
+    double lower = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < dim; ++a) {
+      double r = C[a][a];
+      for (int b = 0; b < dim; ++b)
+        if (b != a) r -= std::fabs(C[a][b]);
+      lower = std::min(lower, r);
+    }
+    const double need = WIDEN_MARGIN * floor;
+    if (lower >= need * need) return false;
     if (dim == 3) {
       Eigen::Matrix3d M;
       M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];

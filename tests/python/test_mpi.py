@@ -119,20 +119,24 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
         assert np.abs(a[:, k] - b[:, k]).max() <= tol_fields * s, f"column {k}"
 
 
-def test_billet_two_ranks_match_serial_after_1000_steps(tmp_path):
+@pytest.mark.parametrize("spacing,steps", [(0.0, 1000), (1.0, 2900)])
+def test_billet_two_ranks_match_serial(tmp_path, spacing, steps):
     """The sticking billet (coarse, as `python -m gsph run billet` writes it): positions after
     1000 steps (strain 0.18, ten reference resets, rows arriving on the walls) on 2 ranks
-    within 1e-9 of serial, relative to the billet's size."""
+    within 1e-9 of serial, relative to the billet's size. With fix gsph/reference spacing 1,
+    to 2900 steps (strain 0.49), where it rebuilds distorted cells in a widened bound (they
+    then keep the cells above 0.94 of the particle volumes; 0.80 without)."""
     import sys
     from conftest import ROOT
     sys.path.insert(0, str(ROOT / "python"))
     from gsph import billet
+    from gsph.plots import read_table
     dumps = {}
     for np_ in (1, 2):
         d = tmp_path / f"np{np_}"
         d.mkdir()
-        billet.write(d, resolution="coarse")
-        script = (d / "in.billet").read_text().replace("run 10000000", "run 1000")
+        billet.write(d, resolution="coarse", spacing=spacing)
+        script = (d / "in.billet").read_text().replace("run 10000000", f"run {steps}")
         script += "write_dump all custom final.dump id x y z modify sort id format float %.17g\n"
         (d / "in.run").write_text(script)
         run_lmp(d / "in.run", d, np=np_)
@@ -143,3 +147,5 @@ def test_billet_two_ranks_match_serial_after_1000_steps(tmp_path):
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9 * billet.L
     # it did move: the platens travelled 0.18 L and the sides bulged
     assert a[:, 1].min() < -0.05
+    if spacing:
+        assert read_table(tmp_path / "np2" / "table.txt")["cells"][-1] > 0.94
