@@ -22,7 +22,7 @@ def run(args):
         kw["platen"] = args.platen
     if args.stabilize is not None:
         kw["stabilize"] = args.stabilize
-    if args.spacing:
+    if args.spacing is not None:
         kw["spacing"] = args.spacing
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
@@ -33,7 +33,7 @@ def run(args):
     loop_s = lt[0] if lt else res.wall_s
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
                "np": args.np, "stabilize": stabilize_used(args, kw, scene),
-               "surface_spacing": kw.get("spacing", 0.0), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
+               "surface_spacing": surface_spacing_used(args, kw), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
@@ -46,6 +46,13 @@ def run(args):
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     report(summary, scene)
     return 0
+
+
+def surface_spacing_used(args, kw):
+    """the fix gsph/reference spacing factor of the run (its default, 1, unless given)"""
+    if args.variant in ("tlsph", "ulsph"):
+        return None
+    return kw.get("spacing", 1.0)
 
 
 def stabilize_used(args, kw, scene):
@@ -86,7 +93,7 @@ def main(argv=None):
                    help="pair_style gsph stabilize alpha (default: the scene's; 0 = off)")
     r.add_argument("--spacing", type=float, default=None,
                    help="fix gsph/reference spacing C (surface-cell test no thinner than C x the "
-                   "local particle spacing; default off)")
+                   "local particle spacing; default 1, 0 = the bound of F_acc alone)")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)
@@ -97,7 +104,7 @@ def main(argv=None):
         if args.variant in ("tlsph", "ulsph") and args.platen not in (None, "stick"):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
-        if args.spacing and args.variant in ("tlsph", "ulsph"):
+        if args.spacing is not None and args.variant in ("tlsph", "ulsph"):
             p.error(f"--spacing is a fix gsph/reference option, not for {args.variant}")
         return run(args)
     return 1

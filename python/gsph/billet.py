@@ -118,7 +118,7 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
 
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
-          platen="stick", support=None, cfl=0.3, every=100, stabilize=STABILIZE, spacing=0.0):
+          platen="stick", support=None, cfl=0.3, every=100, stabilize=STABILIZE, spacing=None):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
@@ -209,7 +209,7 @@ neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
 pair_style gsph cutfactor {cut}{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{f" spacing {spacing}" if spacing else ""}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {integ_cmd}
 {walls}

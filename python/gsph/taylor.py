@@ -40,7 +40,7 @@ def particles(resolution):
 
 
 def write(workdir, resolution="coarse", variant="updated", support=2.0, cfl=0.3, every=100,
-          t_end=T_END, stabilize=STABILIZE, spacing=0.0):
+          t_end=T_END, stabilize=STABILIZE, spacing=None):
     pts, dxy, dz = particles(resolution)
     vol = dxy * dxy * dz
     dmax = max(dxy, dz)
@@ -105,7 +105,7 @@ neigh_modify every 1 delay 0 check yes one 20000 page 400000
 read_data bar.data
 {common}{start}pair_style gsph cutfactor 3.0{stab} weight {weight}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search {SEARCH} cap {CAP}{shape} prune {PRUNE}{f" spacing {spacing}" if spacing else ""}
+fix ref all gsph/reference kernel {kernel} integration {integ} {reset} search {SEARCH} cap {CAP}{shape} prune {PRUNE}{"" if spacing is None else f" spacing {spacing}"}
 fix mat all gsph/material j2 E {E} nu {NU} sigma0 {SY} H {H} rho {RHO}
 fix int all gsph/integrate cfl {cfl}
 {wallfix}

@@ -89,7 +89,7 @@ class FixGSPHReference : public Fix {
   double **nshape;
   double **dacc;                  // non-affine deviation carried over resets (stabilization)
   double prune_tol;               // drop partners with |B_IJ| below this fraction of the largest
-  double spacing_factor = 0.0;    // surface-cell test: loose bound >= this x local spacing
+  double spacing_factor = 1.0;    // surface-cell test: loose bound >= this x local spacing
   double cell_ratio = 1.0;        // sum of cell volumes / sum of particle volumes at the last build
   bigint nfallback_local,
       nfallback;    // particles that fell back to the nodal gradient

@@ -110,12 +110,12 @@ def medium_stick(tmp_path_factory):
     return _stick_run(tmp_path_factory, "updated")
 
 
-def _mean_ratios(out, ref, lo, hi):
+def _mean_ratios(out, ref, lo, hi, min_rows=20):
     """Mean over lo <= strain <= hi of the wall reaction and of the force from the stresses
     (fvir, -sum sigma_yy V / gap), each divided by the reference force at the same strain."""
     fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
     m = (fs[:, 0] >= lo) & (fs[:, 0] <= hi)
-    assert m.sum() >= 20
+    assert m.sum() >= min_rows
     wall = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
     col = read_table(out / "table.txt")
     strain, fvir = col["strain"], col["fvir"]
@@ -135,7 +135,8 @@ def test_sticking_billet_force_against_finite_elements(medium_stick):
     the test takes mean ratios over the range: wall reaction (measured +5.7 %) within 15 %, and
     the force from the stresses (fvir; measured +2.8 %) within 5 %. Beyond the fold, against
     the finite elements whose folded side surface sticks to the platen (16 and 8 elements
-    within 0.7 % to 0.7), from 0.15 to 0.45: the stresses within 5 % (measured -2.3 %)."""
+    within 0.7 % to 0.7), from 0.15 to 0.45: the stresses within 5 % (measured -1.5 %; -2.3 %
+    with fix gsph/reference spacing 0)."""
     ref, fe = _fe()
     assert fe["fold_onto_platen_at"] >= 0.145
     wall, stress = _mean_ratios(medium_stick, ref, 0.05, 0.145)
@@ -148,48 +149,40 @@ def test_sticking_billet_force_against_finite_elements(medium_stick):
     assert abs(stress - 1.0) < 0.05, stress
 
 
-@pytest.mark.xfail(strict=True, reason="updated-Lagrangian resets clip distorted interior cells "
-                   "as if at a free surface: the cells cover less than the body (0.76 of the "
-                   "particle volumes at 0.55, coarse) and the wall reaction falls 31 % below the "
-                   "finite elements by 0.45-0.55 (examples/billet/README.md)")
 def test_sticking_billet_wall_reaction_at_large_strain(medium_stick):
-    """The wall reaction of the medium updated billet within 15 % of the finite elements with
-    contact from 0.45 to 0.55 (measured -31 %; the stresses give -3 %)."""
+    """The wall reaction of the medium updated billet within 10 % of the finite elements with
+    contact from 0.3 to 0.48, past the fold (measured +0.6 %; with fix gsph/reference
+    spacing 0 it falls to -14.5 % there and -31 % at 0.45-0.55), and its cells covering the
+    particle volumes to within 6 % up to the trip (table column cells = f_ref[6]; measured 0.967
+    at the least)."""
     ref_c, _ = _fe(contact=True)
-    wall, _ = _mean_ratios(medium_stick, ref_c, 0.45, 0.55)
-    assert abs(wall - 1.0) < 0.15, wall
+    wall, _ = _mean_ratios(medium_stick, ref_c, 0.3, 0.48)
+    assert abs(wall - 1.0) < 0.10, wall
+    assert read_table(medium_stick / "table.txt")["cells"].min() > 0.94
 
 
-def test_sticking_billet_cells_fall_short_of_the_particles(medium_stick):
-    """What the expected failure above comes from: the summed cells (the force weights) of the
-    medium updated billet fall below the summed particle volumes as distorted interior cells
-    are clipped like surface cells (table column cells = fix gsph/reference f_ref[6]; measured
-    0.99 at 0.3, 0.84 at 0.45, 0.73 at 0.55)."""
-    col = read_table(medium_stick / "table.txt")
-    strain, cells = col["strain"], col["cells"]
-    assert cells[np.argmin(np.abs(strain - 0.3))] > 0.97
-    assert cells[np.argmin(np.abs(strain - 0.55))] < 0.8
-
-
-def test_spacing_keeps_the_cells_and_the_force_at_large_strain(tmp_path):
-    """fix gsph/reference spacing 1 (surface-cell test no thinner than the local spacing): the
-    coarse updated billet's wall reaction from 0.3 to 0.48 within 10 % of the finite elements
-    with contact (measured +3.3 %; without the option the cells lose a quarter of the billet
-    by 0.55 and the medium wall reaction falls 31 % below them, the expected failure above).
-    It trips earlier: asserted past 0.45 (measured 0.49)."""
+def test_spacing_zero_clips_interior_cells(tmp_path):
+    """fix gsph/reference spacing 0 (the surface-cell test from F_acc alone, the earlier
+    default) on the coarse billet: distorted interior cells reach the bound from strain 0.3 on
+    and are clipped like surface cells, so the cells fall short of the particle volumes
+    (measured 0.76 at 0.55, against 0.96 with the default at 0.5) and the wall reaction falls
+    below the finite elements (-20 % at 0.45-0.55; default within 4 %). This is why the default
+    is 1."""
     pytest.importorskip("lammps")
-    out = tmp_path / "spacing"
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--spacing", "1",
+    out = tmp_path / "spacing0"
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--spacing", "0",
                     "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
                    capture_output=True, text=True, timeout=600)
-    assert "spacing 1.0" in (out / "in.billet").read_text()
+    assert "spacing 0.0" in (out / "in.billet").read_text()
     s = json.loads((out / "summary.json").read_text())
-    assert s["surface_spacing"] == 1.0 and s["max_stable_strain"] > 0.45
+    assert s["surface_spacing"] == 0.0
+    col = read_table(out / "table.txt")
+    strain, cells = col["strain"], col["cells"]
+    assert cells[np.argmin(np.abs(strain - 0.3))] > 0.97
+    assert cells[strain > 0.53].min() < 0.8
     ref_c, _ = _fe(contact=True)
-    wall, _ = _mean_ratios(out, ref_c, 0.3, 0.48)
-    assert abs(wall - 1.0) < 0.10, wall
-    cells = read_table(out / "table.txt")["cells"]
-    assert cells.min() > 0.94    # measured 0.959 at the trip
+    wall, _ = _mean_ratios(out, ref_c, 0.45, 0.54, min_rows=8)
+    assert wall < 0.9, wall
 
 
 def test_total_lagrangian_billet_follows_the_finite_elements_through_the_fold(tmp_path_factory):
