@@ -434,11 +434,29 @@ namespace {
     return voronoi_cell(dim, xi, n, xj, b2, cell, work, G2);
   }
 
+  // Raising the singular values of the leading N x N block of F (row-major 3 x 3) to at least
+  // floor, unless none is below margin x floor: F = U S V^T -> U max(S, floor) V^T.
+  template <int N> bool raise_singular_values(double F[9], double floor, double margin)
+  {
+    using Mat = Eigen::Matrix<double, N, N>;
+    Mat M;
+    for (int a = 0; a < N; ++a)
+      for (int b = 0; b < N; ++b) M(a, b) = F[3 * a + b];
+    Eigen::JacobiSVD<Mat> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix<double, N, 1> sv = svd.singularValues();
+    if (!(sv.minCoeff() < margin * floor)) return false;
+    sv = sv.cwiseMax(floor);
+    const Mat W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
+    for (int a = 0; a < N; ++a)
+      for (int b = 0; b < N; ++b) F[3 * a + b] = W(a, b);
+    return true;
+  }
+
   // The loose parallelepiped x = F y, |y|_inf <= 2h, with every singular value of F raised to
-  // at least spacing / 2h (F = U S V^T -> U max(S, spacing / 2h) V^T, in-plane in 2D); false
-  // (F unchanged) unless one is clearly below (by WIDEN_MARGIN: lattice-like cells, as thin as
-  // their spacing, keep their bound and their bits). It still contains the tight one: x = F y, |y|_inf <= h, is
-  // F' y' with y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
+  // at least spacing / 2h (in-plane in 2D); false (F unchanged) unless one is clearly below (by
+  // WIDEN_MARGIN: lattice-like cells, as thin as their spacing, keep their bound and their
+  // bits). It still contains the tight one: x = F y, |y|_inf <= h, is F' y' with
+  // y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
   constexpr double WIDEN_MARGIN = 0.8;
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
@@ -460,30 +478,8 @@ namespace {
     }
     const double need = WIDEN_MARGIN * floor;
     if (lower >= need * need) return false;
-    if (dim == 3) {
-      Eigen::Matrix3d M;
-      M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Vector3d sv = svd.singularValues();
-      if (!(sv.minCoeff() < WIDEN_MARGIN * floor)) return false;
-      sv = sv.cwiseMax(floor);
-      const Eigen::Matrix3d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) F[3 * a + b] = W(a, b);
-      return true;
-    }
-    Eigen::Matrix2d M;
-    M << F[0], F[1], F[3], F[4];
-    Eigen::JacobiSVD<Eigen::Matrix2d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Vector2d sv = svd.singularValues();
-    if (!(sv.minCoeff() < WIDEN_MARGIN * floor)) return false;
-    sv = sv.cwiseMax(floor);
-    const Eigen::Matrix2d W = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
-    F[0] = W(0, 0);
-    F[1] = W(0, 1);
-    F[3] = W(1, 0);
-    F[4] = W(1, 1);
-    return true;
+    return dim == 3 ? raise_singular_values<3>(F, floor, WIDEN_MARGIN)
+                    : raise_singular_values<2>(F, floor, WIDEN_MARGIN);
   }
 
   // The plain two-pass construction: the box cut by the loose parallelepiped (FinvL = its F^-1
