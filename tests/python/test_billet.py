@@ -16,13 +16,18 @@ from gsph.billet import (E, NU, L, homogeneous_force, surface_instability_strain
 from gsph.plots import read_table  # noqa: E402
 
 
+def run_billet(out, *args):
+    """python -m gsph run billet ARGS --out OUT, as scripts and CI call it; the summary"""
+    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", *args, "--out", str(out)],
+                   check=True, cwd=ROOT, env=mpirun_env(), capture_output=True, text=True,
+                   timeout=600)
+    return json.loads((out / "summary.json").read_text())
+
+
 def test_frictionless_billet_force_matches_exact_solution(tmp_path):
     pytest.importorskip("lammps")
     out = tmp_path / "billet"
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "coarse",
-                    "--platen", "symmetric", "--out", str(out)], check=True, cwd=ROOT,
-                   env=mpirun_env(), capture_output=True, text=True, timeout=600)
-    s = json.loads((out / "summary.json").read_text())
+    s = run_billet(out, "--resolution", "coarse", "--platen", "symmetric")
     assert s["platen"] == "symmetric"
     fs = np.array(s["force_strain"])
     assert fs[:, 0].max() > 0.65
@@ -98,9 +103,7 @@ def _fe(contact=False):
 def _stick_run(tmp_path_factory, variant):
     pytest.importorskip("lammps")
     out = tmp_path_factory.mktemp(f"stick-{variant}")
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--resolution", "medium",
-                    "--variant", variant, "--out", str(out)], check=True, cwd=ROOT,
-                   env=mpirun_env(), capture_output=True, text=True, timeout=600)
+    run_billet(out, "--resolution", "medium", "--variant", variant)
     return out
 
 
@@ -170,11 +173,8 @@ def test_spacing_zero_clips_interior_cells(tmp_path):
     is 1."""
     pytest.importorskip("lammps")
     out = tmp_path / "spacing0"
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--spacing", "0",
-                    "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
-                   capture_output=True, text=True, timeout=600)
+    s = run_billet(out, "--spacing", "0")
     assert "spacing 0.0" in (out / "in.billet").read_text()
-    s = json.loads((out / "summary.json").read_text())
     assert s["surface_spacing"] == 0.0
     col = read_table(out / "table.txt")
     strain, cells = col["strain"], col["cells"]
@@ -207,10 +207,7 @@ def test_machdyn_billet_variants_run(tmp_path, variant, reach):
     trips (measured 0.68 / 0.54)."""
     pytest.importorskip("lammps")
     out = tmp_path / variant
-    subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,
-                    "--out", str(out)], check=True, cwd=ROOT, env=mpirun_env(),
-                   capture_output=True, text=True, timeout=600)
-    s = json.loads((out / "summary.json").read_text())
+    s = run_billet(out, "--variant", variant)
     assert s["variant"] == variant and s["scene"] == "billet"
     for key in ("particles", "steps", "wall_s", "particle_steps_per_s", "stable",
                 "max_stable_strain", "unstable_at", "force_strain"):
