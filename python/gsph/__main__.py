@@ -1,5 +1,6 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
-[--platen stick|slip|symmetric] [--stabilize ALPHA] [--spacing C] [--np N] --out DIR"""
+[--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
+[--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -22,6 +23,8 @@ def run(args):
         kw["platen"] = args.platen
     if args.stabilize is not None:
         kw["stabilize"] = args.stabilize
+    if args.stabilizer:
+        kw["stabilizer"] = args.stabilizer
     if args.spacing is not None:
         kw["spacing"] = args.spacing
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -33,6 +36,7 @@ def run(args):
     loop_s = lt[0] if lt else res.wall_s
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
                "np": args.np, "stabilize": stabilize_used(args, kw, scene),
+               "stabilizer": stabilizer_used(args, kw, scene),
                "surface_spacing": surface_spacing_used(args, kw), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
@@ -55,12 +59,24 @@ def surface_spacing_used(args, kw):
     return kw.get("spacing", 1.0)
 
 
+def stabilizer_used(args, kw, scene):
+    """which stabilization the run used (scenes with a choice), None without one"""
+    if args.variant in ("tlsph", "ulsph") or args.variant.endswith("-unstab"):
+        return None
+    return kw.get("stabilizer", getattr(scene, "STABILIZER", None))
+
+
 def stabilize_used(args, kw, scene):
     if args.variant in ("tlsph", "ulsph"):
         return None
     if args.variant.endswith("-unstab"):
         return 0.0
-    return kw.get("stabilize", getattr(scene, "STABILIZE", None))
+    if "stabilize" in kw:
+        return kw["stabilize"]
+    choices = getattr(scene, "STABILIZERS", None)
+    if choices:
+        return choices[stabilizer_used(args, kw, scene)]["alpha"]
+    return getattr(scene, "STABILIZE", None)
 
 
 def report(s, scene):
@@ -91,6 +107,9 @@ def main(argv=None):
                    help="billet platens: sticking (default), frictionless walls, or frictionless by symmetry")
     r.add_argument("--stabilize", type=float, default=None,
                    help="pair_style gsph stabilize alpha (default: the scene's; 0 = off)")
+    r.add_argument("--stabilizer", choices=["linear", "quadratic"], default=None,
+                   help="billet: the stabilization's basis and length (default quadratic: "
+                   "quadratic-basis fit, smallest spacing; linear: the earlier one)")
     r.add_argument("--spacing", type=float, default=None,
                    help="fix gsph/reference spacing C (surface-cell test no thinner than C x the "
                    "local particle spacing; default 1, 0 = the bound of F_acc alone)")
@@ -104,6 +123,8 @@ def main(argv=None):
         if args.variant in ("tlsph", "ulsph") and args.platen not in (None, "stick"):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
+        if args.stabilizer and not hasattr(scene, "STABILIZERS"):
+            p.error(f"--stabilizer is a billet option, not for {args.scene}")
         if args.spacing is not None and args.variant in ("tlsph", "ulsph"):
             p.error(f"--spacing is a fix gsph/reference option, not for {args.variant}")
         return run(args)

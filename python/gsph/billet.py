@@ -14,7 +14,15 @@ SYM_DT_FACTOR = 0.07
 NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the spacing that the
                       # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
-STABILIZE = 0.3
+# Stabilizers (pair_style gsph stabilize, README "Stabilization"): "quadratic" penalises the
+# deviation from the quadratic-basis MLS fit over 1.5x the supports, scaled by the smallest
+# spacing (the default: it leaves smooth barrelling alone and holds squeezed columns);
+# "linear" is the linear-basis one scaled by sqrt(V), the default until it.
+STABILIZERS = {"quadratic": {"alpha": 1.0, "shape": " shape quadratic",
+                             "pair": " stabilize/length smallest"},
+               "linear": {"alpha": 0.3, "shape": " shape yes", "pair": ""}}
+STABILIZER = "quadratic"
+STABILIZE = STABILIZERS[STABILIZER]["alpha"]
 
 
 def _lames(nu=NU):
@@ -118,7 +126,8 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
 
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
-          platen="stick", support=None, cfl=0.3, every=100, stabilize=STABILIZE, spacing=None):
+          platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
+          stabilizer=STABILIZER):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
@@ -194,8 +203,11 @@ variable fvir equal -c_svs/(f_top[4]-f_bot[4])"""
         kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
-        stab = "" if unstab or not stabilize else f" stabilize {stabilize}"
-        shape = "" if unstab or not stabilize else " shape yes"
+        st = STABILIZERS[stabilizer]
+        alpha = st["alpha"] if stabilize is None else stabilize
+        on = alpha and not unstab
+        stab = f" stabilize {alpha}{st['pair']}" if on else ""
+        shape = st["shape"] if on else ""
         variant_base = variant.replace("-unstab", "")
         integ = "nodal" if variant.startswith("nodal") else "scni"
         script = f"""# billet with GSPH (variant {variant}, {arrangement})

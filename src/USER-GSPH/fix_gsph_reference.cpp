@@ -43,8 +43,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     listfactor(1.5), rcond_min(1.0e-12), list(nullptr), maxpartner(0), nmax_local(0),
     npartner(nullptr), partner(nullptr), bgrad(nullptr), facc(nullptr), wvol(nullptr),
     pindex(nullptr), built(0), last_reset(0), maxdev(0.0), nresets(0), reset_time(0.0),
-    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), nshape(nullptr),
-    dacc(nullptr), prune_tol(0.0), nfallback_local(0), nfallback(0), work(nullptr)
+    cutlist(0.0), rcap(0.0), r0(nullptr), grow_support(1), store_shape(0), shape_quadratic(0),
+    shape_support(1.5), nshape(nullptr), dacc(nullptr), prune_tol(0.0), nfallback_local(0),
+    nfallback(0), work(nullptr)
 {
   if (!atom->x0_flag || !atom->vfrac_flag || !atom->radius_flag || !atom->smd_data_9_flag)
     error->all(FLERR, "Fix gsph/reference requires atom_style gsph");
@@ -105,7 +106,12 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       if (spacing_factor < 0.0)
         error->all(FLERR, iarg + 1, "Fix gsph/reference: spacing must be >= 0, not {}", val);
     } else if (kw == "shape") {
-      store_shape = utils::logical(FLERR, val, false, lmp) ? 1 : 0;
+      shape_quadratic = strcmp(val, "quadratic") == 0 ? 1 : 0;
+      store_shape = shape_quadratic || utils::logical(FLERR, val, false, lmp) ? 1 : 0;
+    } else if (kw == "shape/support") {
+      shape_support = utils::numeric(FLERR, val, false, lmp);
+      if (shape_support < 1.0)
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: shape/support must be >= 1, not {}", val);
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -121,8 +127,11 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   vector_flag = 1;
-  size_vector = 6;
+  size_vector = 7;
   extvector = 0;
+  peratom_flag = 1;    // f_ID per atom: the reference cell volume (quadrature weight)
+  size_peratom_cols = 0;
+  peratom_freq = 1;
   comm_forward = 11;
   maxexchange_dynamic = 1;
 
@@ -591,9 +600,12 @@ double FixGSPHReference::scni_cell(int i, int n)
   GSPH::VoronoiCell &cell = buf_cell;
   // optionally no thinner surface-cell test than the particles around are apart: F_acc can
   // be, after many resets at large distortion, and would clip interior cells
+  // a cell must leave its quadrature points' supports inside the search radius
+  double rjmax = 0.0;
+  for (int c = 0; c < n; c++) rjmax = MAX(rjmax, buf_ext[buf_cidx[c]]);
   const int status = GSPH::voronoi_cell_deformed(
       dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
-      cell, *work, nullptr, spacing_factor);
+      cell, *work, nullptr, spacing_factor, cutlist - rjmax);
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);
@@ -619,17 +631,25 @@ int FixGSPHReference::faces_reach_filter(int i, int n, double cmax)
   const double *ext = buf_ext.data();
   int m = 0;
   double rjmax = 0.0;    // largest extent of all n (this loop reads them anyway)
+  // the quadratic shape values at the particle reach qreach x each support
+  const double qreach = shape_quadratic ? shape_support : 0.0;
   for (int c = 0; c < n; c++) {
     const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
     const int j = cidx[c];
     rjmax = MAX(rjmax, ext[j]);
-    const double lim = cmax + ext[j];
+    const double lim = MAX(cmax + ext[j], qreach * ext[j]);
     cx[3 * m] = p0;
     cx[3 * m + 1] = p1;
     cx[3 * m + 2] = p2;
     cidx[m] = j;
     m += static_cast<int>(p0 * p0 + p1 * p1 + p2 * p2 < lim * lim);
   }
+  if (qreach * rjmax > cutlist * (1.0 + 1.0e-12))
+    error->one(FLERR,
+               "Fix gsph/reference: the quadratic shape values of atom {} need neighbours within "
+               "shape/support {} x support radius {}, beyond the search radius {}: raise "
+               "fix gsph/reference search (and pair_style gsph cutfactor)",
+               atom->tag[i], shape_support, rjmax, cutlist);
   if (cmax + rjmax > cutlist * (1.0 + 1.0e-12))
     error->one(FLERR,
                "Fix gsph/reference: cell of atom {} reaches {} from it; with support radius {} "
@@ -692,6 +712,18 @@ void FixGSPHReference::shape_values(int i, const GSPH::MLSNodes &nodes, int n)
 {
   buf_N.assign(n, 0.0);
   double rc = 0.0;
+  // quadratic (over wider supports) where the neighbourhood carries it, else (corners, edges
+  // of a lattice) the linear basis
+  if (shape_quadratic) {
+    buf_Rq.assign(nodes.R, nodes.R + n);
+    for (auto &r : buf_Rq) r *= shape_support;
+    GSPH::MLSNodes qn = nodes;
+    qn.R = buf_Rq.data();
+    if (GSPH::mls_shape_quadratic(pass.dim, ORIGIN, qn, shape_support * atom->radius[i],
+                                  buf_N.data(), &rc, rcond_min) == GSPH::MLS_OK)
+      return;
+    nlinear_local++;
+  }
   const int st = GSPH::mls_shape(pass.dim, ORIGIN, nodes, atom->radius[i], buf_N.data(), nullptr,
                                  &rc, rcond_min);
   if (st != GSPH::MLS_OK)
@@ -774,6 +806,10 @@ void FixGSPHReference::log_fallbacks()
   bigint nfb = nfallback_local, nfb_all = 0;
   MPI_Allreduce(&nfb, &nfb_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   nfallback_local = 0;
+  if (shape_quadratic) {
+    MPI_Allreduce(&nlinear_local, &nlinear, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    nlinear_local = 0;
+  }
   if (nfb_all > 0) {
     nfallback += nfb_all;
     if (comm->me == 0)
@@ -904,6 +940,7 @@ void FixGSPHReference::grow_arrays(int nmax)
   memory->grow(facc, nmax, NF, "gsph/reference:facc");
   memory->grow(wvol, nmax, "gsph/reference:wvol");
   memory->grow(r0, nmax, "gsph/reference:r0");
+  vector_atom = wvol;
   nmax_local = nmax;
 }
 
@@ -1075,7 +1112,8 @@ double FixGSPHReference::compute_vector(int n)
   if (n == 2) return static_cast<double>(maxpartner);
   if (n == 3) return maxdev;
   if (n == 4) return static_cast<double>(nfallback);
-  return cell_ratio;
+  if (n == 5) return cell_ratio;
+  return static_cast<double>(nlinear);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -85,12 +85,15 @@ class FixGSPHReference : public Fix {
   double support_cap = 0.0;    // grown supports <= cap x initial radius (0: half the search)
   double *r0;                  // initial support radius of the atom
   int grow_support;
-  int store_shape;    // keep N_J(X_I) per partner (for pair stabilization)
+  int store_shape;         // keep N_J(X_I) per partner (for pair stabilization)
+  int shape_quadratic;     // shape values with the complete quadratic basis (else linear)
+  double shape_support;    // ... over the support radii scaled by this
   double **nshape;
   double **dacc;                  // non-affine deviation carried over resets (stabilization)
   double prune_tol;               // drop partners with |B_IJ| below this fraction of the largest
   double spacing_factor = 1.0;    // surface-cell test: loose bound >= this x local spacing
   double cell_ratio = 1.0;        // sum of cell volumes / sum of particle volumes at the last build
+  bigint nlinear_local = 0, nlinear = 0;    // shape quadratic: linear fallbacks (last build)
   bigint nfallback_local,
       nfallback;    // particles that fell back to the nodal gradient
   GSPH::SmoothingWork *work;
@@ -98,7 +101,7 @@ class FixGSPHReference : public Fix {
   std::vector<int> buf_pj, buf_ovrow;
   // candidates of the atom being built: relative positions, volumes, radii, metrics,
   // local indices, shape values, kept flags; and its smoothing cell
-  std::vector<double> buf_cx, buf_cvol, buf_cR, buf_cG, buf_N;
+  std::vector<double> buf_cx, buf_cvol, buf_cR, buf_cG, buf_N, buf_Rq;
   std::vector<int> buf_cidx;
   std::vector<char> buf_keep;
   GSPH::VoronoiCell buf_cell;

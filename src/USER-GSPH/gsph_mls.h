@@ -53,6 +53,13 @@ void mls_screen_copy(MLSNodes &nodes, double *xs, double *rr);
 int mls_shape(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
               double (*dN)[3], double *rcond = nullptr, double rcond_min = 1e-10);
 
+// Shape values only, with the complete quadratic basis (1, x, x x^T; 6 terms in 2D, 10 in 3D),
+// same kernel, weights, frame and status codes as mls_shape: reproduces every quadratic field
+// exactly. Needs at least 6 (10) covering nodes not on a conic (quadric), so it fails at
+// corners and edges of a lattice with R = 2 spacings where the linear basis still works.
+int mls_shape_quadratic(int dim, const double p[3], const MLSNodes &nodes, double hs, double *N,
+                        double *rcond = nullptr, double rcond_min = 1e-10);
+
 // Same as mls_shape, and also lists the nodes with N[j] possibly nonzero in
 // support[0..*nsupport) (support must hold nodes.n ints; *nsupport = 0 on failure), so callers
 // can skip the zeros. rcond is the exact 1-norm reciprocal condition number in both.

@@ -458,6 +458,8 @@ namespace {
   // bits). It still contains the tight one: x = F y, |y|_inf <= h, is F' y' with
   // y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
   constexpr double WIDEN_MARGIN = 0.8;
+  constexpr double WIDEN_RETRY = 2.0;           // the second try's spacing factor (see below)
+  constexpr double WIDEN_RETRY_VOLUME = 2.0;    // and the largest cell it may give
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
     const double floor = spacing / (2.0 * half);
@@ -564,23 +566,47 @@ namespace {
 
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface, double spacing_factor)
+                          bool *surface, double spacing_factor, double max_extent)
 {
   double box = 0.0;
   bool surf = false;
   int st = deformed_fast(dim, xi, n, xj, Finv, Finv, half, cell, work, &surf, &box);
   // A cell that reaches the loose bound is taken for a surface cell. Where F is clearly thinner
   // than the particles around are apart, the bound is widened to their spacing and the cell
-  // built again: an interior cell then closes inside it (interior cells never get here)
+  // built again: an interior cell then closes inside it (interior cells never get here). One
+  // that still reaches it gets one more try at twice that: the cells of a column squeezed to a
+  // third of its spacing, whose neighbours alternate sideways, are long slanted strips (seen in
+  // the sticking billet's centre from strain 0.5 on: 0.26 of their volume when clipped)
+  // (a free-surface cell of a convex body would close far outside it instead, so that try
+  // counts only if the cell is no larger than WIDEN_RETRY_VOLUME times the tight bound and
+  // stays within max_extent)
   double FinvW[9];
   const double *FinvL = Finv;
   if (spacing_factor > 0.0 && st == VORO_OK && surf) {
+    const double ls = spacing_factor * local_spacing(dim, xi, n, xj);
     double F[9];
     inv3(Finv, F);
-    if (widen_loose(dim, F, half, spacing_factor * local_spacing(dim, xi, n, xj))) {
+    if (widen_loose(dim, F, half, ls)) {
       inv3(F, FinvW);
       FinvL = FinvW;
       st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, &surf, &box);
+      inv3(Finv, F);
+      if (st == VORO_OK && surf && widen_loose(dim, F, half, WIDEN_RETRY * ls)) {
+        const double vtight =
+            std::fabs(dim == 3 ? det3(F) : F[0] * F[4] - F[1] * F[3]) * std::pow(2.0 * half, dim);
+        double FinvR[9], boxr = 0.0;
+        bool surfr = false;
+        inv3(F, FinvR);
+        VoronoiCell &retry = work.retry_cell;
+        const int str =
+            deformed_fast(dim, xi, n, xj, Finv, FinvR, half, retry, work, &surfr, &boxr);
+        if (str == VORO_OK && !surfr && retry.volume <= WIDEN_RETRY_VOLUME * vtight &&
+            retry.rmax <= max_extent) {
+          std::swap(cell, retry);
+          surf = false;
+          box = boxr;
+        }
+      }
     }
   }
   if (surface) *surface = surf;

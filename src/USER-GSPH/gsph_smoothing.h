@@ -9,6 +9,7 @@
 
 #include "gsph_mls.h"
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -41,6 +42,7 @@ struct SmoothingWork {
   std::vector<double> N;         // shape function values at one quadrature point
   std::vector<int> support;      // nodes covering that point
   std::vector<double> screen;    // screening copy of the cloud (mls_screen_copy)
+  VoronoiCell retry_cell;        // voronoi_cell_deformed's second widened try
   std::vector<double> qp;        // face centroids and area vectors (batched MLS)
   std::vector<int> qstatus;      // MLS status and rcond per face
   std::vector<double> qrcond;
@@ -92,10 +94,13 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // parallelepiped, to round-off. spacing_factor > 0: a cell that reaches the loose bound is
 // built again in one widened to spacing_factor x local_spacing where F is clearly thinner
 // (singular values of F raised), so an interior cell whose F says it is thinner than the
-// particles around it are apart is not taken for a surface cell.
+// particles around it are apart is not taken for a surface cell. One that still reaches it
+// is tried once more at twice that spacing, and counts as interior if it then closes, is no
+// larger than twice the tight parallelepiped and stays within max_extent of the generator.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
-                          bool *surface = nullptr, double spacing_factor = 0.0);
+                          bool *surface = nullptr, double spacing_factor = 0.0,
+                          double max_extent = std::numeric_limits<double>::infinity());
 
 // Mean distance from xi of the 2 dim nearest of the n points xj (points at xi skipped; fewer if
 // there are fewer): the particles' spacing around a cell (voronoi_cell_deformed).

@@ -40,7 +40,7 @@ using GSPH::mul3;
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
     Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), wcell(true),
-    cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0)
+    cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0), stab_smallest(false)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -156,9 +156,15 @@ void PairGSPH::compute(int eflag, int vflag)
       // d_I = x_I - sum_J N_J(X_I) x_J + d_acc (see the stabilization note below)
       const double *da = ref->dacc[i];
       for (int a = 0; a < 3; a++) d[a] = da[a] - dn[a];
-      const double vol = vfrac[i];
-      const double l = (dim == 3) ? std::cbrt(vol) : 1.0;
-      const double l2 = (dim == 3) ? l * l : vol;
+      // length of the penalty: sqrt(V) (volume), or the smallest spacing sigma_min(F_acc) l0
+      // (smallest), so that rows squeezed together keep the restoring force a column needs
+      double l2;
+      if (stab_smallest) {
+        const double v0 = vfrac[i] / det3(facc[i]);
+        const double l02 = (dim == 3) ? std::cbrt(v0) * std::cbrt(v0) : v0;
+        l2 = std::min(GSPH::smallest_stretch2(dim, facc[i]), 1.0) * l02;
+      } else
+        l2 = (dim == 3) ? std::cbrt(vfrac[i]) * std::cbrt(vfrac[i]) : vfrac[i];
       kk = stab * mat->modulus * w / l2;
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
       if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -272,6 +278,17 @@ void PairGSPH::settings(int narg, char **arg)
       stab = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (stab < 0.0) error->all(FLERR, iarg + 1, "Pair gsph: stabilize must be >= 0");
       iarg += 2;
+    } else if (strcmp(arg[iarg], "stabilize/length") == 0) {
+      if (iarg + 2 > narg)
+        utils::missing_cmd_args(FLERR, "pair_style gsph stabilize/length", error);
+      if (strcmp(arg[iarg + 1], "smallest") == 0)
+        stab_smallest = true;
+      else if (strcmp(arg[iarg + 1], "volume") == 0)
+        stab_smallest = false;
+      else
+        error->all(FLERR, iarg + 1,
+                   "Pair gsph: stabilize/length must be volume or smallest, got {}", arg[iarg + 1]);
+      iarg += 2;
     } else {
       error->all(FLERR, iarg, "Unknown pair_style gsph keyword: {}", arg[iarg]);
     }
@@ -370,21 +387,23 @@ void PairGSPH::read_restart(FILE *fp)
 void PairGSPH::write_restart_settings(FILE *fp)
 {
   // all settings, so a restarted run needs no new pair_style command
-  const double v[5] = {cutfactor, stab, visc_q1, visc_q2, wcell ? 1.0 : 0.0};
-  fwrite(v, sizeof(double), 5, fp);
+  const double v[6] = {
+      cutfactor, stab, visc_q1, visc_q2, wcell ? 1.0 : 0.0, stab_smallest ? 1.0 : 0.0};
+  fwrite(v, sizeof(double), 6, fp);
 }
 
 void PairGSPH::read_restart_settings(FILE *fp)
 {
-  double v[5];
-  if (comm->me == 0) utils::sfread(FLERR, v, sizeof(double), 5, fp, nullptr, error);
-  MPI_Bcast(v, 5, MPI_DOUBLE, 0, world);
+  double v[6];
+  if (comm->me == 0) utils::sfread(FLERR, v, sizeof(double), 6, fp, nullptr, error);
+  MPI_Bcast(v, 6, MPI_DOUBLE, 0, world);
   cutfactor = v[0];
   stab = v[1];
   visc_q1 = v[2];
   visc_q2 = v[3];
   visc = (visc_q1 > 0.0 || visc_q2 > 0.0);
   wcell = v[4] != 0.0;
+  stab_smallest = v[5] != 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

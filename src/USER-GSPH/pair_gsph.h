@@ -45,6 +45,7 @@ class PairGSPH : public Pair {
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
   double dt_stable, eng_stab;
+  bool stab_smallest;    // stabilize/length smallest (else volume)
 
   void allocate();
   void prefetch_rows(int, int, bool) const;

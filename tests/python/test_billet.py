@@ -135,11 +135,10 @@ def test_sticking_billet_force_against_finite_elements(medium_stick):
     on the platen planes (held with their faces on the planes instead, the billet behaves as if
     held half a spacing inside its ends: the finite elements of that billet are 3.7 % stiffer
     at this resolution). The wall reaction oscillates by about 20 % from sample to sample, so
-    the test takes mean ratios over the range: wall reaction (measured +5.7 %) within 15 %, and
-    the force from the stresses (fvir; measured +2.8 %) within 5 %. Beyond the fold, against
+    the test takes mean ratios over the range: wall reaction (measured +5.8 %) within 15 %, and
+    the force from the stresses (fvir; measured +2.0 %) within 5 %. Beyond the fold, against
     the finite elements whose folded side surface sticks to the platen (16 and 8 elements
-    within 0.7 % to 0.7), from 0.15 to 0.45: the stresses within 5 % (measured -1.5 %; -2.3 %
-    with fix gsph/reference spacing 0)."""
+    within 0.7 % to 0.7), from 0.15 to 0.45: the stresses within 5 % (measured -2.7 %)."""
     ref, fe = _fe()
     assert fe["fold_onto_platen_at"] >= 0.145
     wall, stress = _mean_ratios(medium_stick, ref, 0.05, 0.145)
@@ -153,15 +152,21 @@ def test_sticking_billet_force_against_finite_elements(medium_stick):
 
 
 def test_sticking_billet_wall_reaction_at_large_strain(medium_stick):
-    """The wall reaction of the medium updated billet within 10 % of the finite elements with
-    contact from 0.3 to 0.48, past the fold (measured +0.6 %; with fix gsph/reference
-    spacing 0 it falls to -14.5 % there and -31 % at 0.45-0.55), and its cells covering the
-    particle volumes to within 6 % up to the trip (table column cells = f_ref[6]; measured 0.967
-    at the least)."""
+    """The medium updated billet with the default (quadratic) stabilizer passes strain 0.65
+    (measured 0.71; the linear stabilizer trips at 0.48), and its wall reaction stays within
+    10 % of the finite elements with contact in each band 0.3-0.45 / 0.45-0.6 / 0.6-0.7, past
+    the fold (measured -2.2 / -0.7 / -1.0 %; with fix gsph/reference spacing 0 it falls to
+    -14.5 % at 0.3-0.48 and -31 % at 0.45-0.55), and its cells cover the particle volumes to
+    within 10 % up to the trip (table column cells = f_ref[6]; measured 0.936 at the least;
+    0.78 without the second widened try of the squeezed centre's cells)."""
+    s = json.loads((medium_stick / "summary.json").read_text())
+    assert s["stabilizer"] == "quadratic"
+    assert s["max_stable_strain"] > 0.65
     ref_c, _ = _fe(contact=True)
-    wall, _ = _mean_ratios(medium_stick, ref_c, 0.3, 0.48)
-    assert abs(wall - 1.0) < 0.10, wall
-    assert read_table(medium_stick / "table.txt")["cells"].min() > 0.94
+    for lo, hi in ((0.3, 0.45), (0.45, 0.6), (0.6, 0.7)):
+        wall, _ = _mean_ratios(medium_stick, ref_c, lo, hi)
+        assert abs(wall - 1.0) < 0.10, (lo, hi, wall)
+    assert read_table(medium_stick / "table.txt")["cells"].min() > 0.9
 
 
 def test_spacing_zero_clips_interior_cells(tmp_path):

@@ -119,13 +119,14 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
         assert np.abs(a[:, k] - b[:, k]).max() <= tol_fields * s, f"column {k}"
 
 
-@pytest.mark.parametrize("spacing,steps", [(0.0, 1000), (1.0, 2900)])
+@pytest.mark.parametrize("spacing,steps", [(0.0, 1000), (1.0, 3700)])
 def test_billet_two_ranks_match_serial(tmp_path, spacing, steps):
     """The sticking billet (coarse, as `python -m gsph run billet` writes it): positions after
     1000 steps (strain 0.18, ten reference resets, rows arriving on the walls) on 2 ranks
     within 1e-9 of serial, relative to the billet's size. With fix gsph/reference spacing 1,
-    to 2900 steps (strain 0.49), where it rebuilds distorted cells in a widened bound (they
-    then keep the cells above 0.94 of the particle volumes; 0.80 without)."""
+    to 3700 steps (strain 0.61), where it rebuilds distorted cells in a widened bound, the
+    squeezed centre's a second time (they then keep the cells above 0.94 of the particle
+    volumes; 0.82 without the second try), with the quadratic stabilizer's wider partners."""
     import sys
     from conftest import ROOT
     sys.path.insert(0, str(ROOT / "python"))

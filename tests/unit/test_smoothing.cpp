@@ -5,6 +5,8 @@
 #include "gsph_smoothing.h"
 
 #include "data_missed_plane.h"
+#include "data_squeezed_column.h"
+#include "gsph_tensor.h"
 
 #include <gtest/gtest.h>
 
@@ -478,6 +480,38 @@ TEST(Voronoi, DeformedCellSpacingKeepsInteriorCellsWhole)
     }
     EXPECT_GT(clipped, 0);    // the failure the option is for
   }
+}
+
+// A column squeezed to a third of its spacing whose particles alternate sideways (the sticking
+// billet's centre from strain 0.5 on, recorded): its cells are long slanted strips that reach
+// even the loose bound widened to the local spacing and were clipped to the tight one (0.26 of
+// the particle's volume). The second try at twice that spacing closes the cell, exactly the
+// Voronoi cell; refused (max_extent too small), it is the clipped surface cell again.
+TEST(Voronoi, DeformedCellSecondTryClosesSlantedStrip)
+{
+  const int n = sizeof(SQUEEZED_NB) / sizeof(SQUEEZED_NB[0]);
+  std::vector<Vec3> rel;
+  for (int j = 0; j < n; ++j) rel.push_back({SQUEEZED_NB[j][0], SQUEEZED_NB[j][1], 0.0});
+  const auto *xr = reinterpret_cast<const double(*)[3]>(rel.data());
+  const double F[9] = {SQUEEZED_FACC[0], SQUEEZED_FACC[1], 0.0, SQUEEZED_FACC[2],
+                       SQUEEZED_FACC[3], 0.0, 0.0, 0.0, 1.0};
+  double Finv[9];
+  inv3(F, Finv);
+  const double xi[3] = {0.0, 0.0, 0.0}, half = 0.5;    // initial spacing 1
+  const double vol = F[0] * F[4] - F[1] * F[3];          // the particle's volume
+  SmoothingWork work;
+  VoronoiCell exact, cell, refused;
+  ASSERT_EQ(voronoi_cell(2, xi, n, xr, 10.0, exact), VORO_OK);
+  bool surf = true, surf_refused = false;
+  ASSERT_EQ(voronoi_cell_deformed(2, xi, n, xr, Finv, half, cell, work, &surf, 1.0), VORO_OK);
+  EXPECT_FALSE(surf);
+  EXPECT_NEAR(cell.volume, exact.volume, 1e-12 * exact.volume);
+  EXPECT_GT(exact.volume, 0.5 * vol);
+  ASSERT_EQ(
+      voronoi_cell_deformed(2, xi, n, xr, Finv, half, refused, work, &surf_refused, 1.0, 0.1),
+      VORO_OK);
+  EXPECT_TRUE(surf_refused);
+  EXPECT_LT(refused.volume, 0.3 * vol);
 }
 
 // the deformed cell of a recorded particle (3D, candidates relative to it)
