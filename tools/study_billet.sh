@@ -9,6 +9,9 @@ OUT="${1:-$ROOT/results/billet}"
 for res in coarse medium fine; do
   for arr in structured unstructured; do
     "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" --out "$OUT/updated-$arr-$res"
+    # the earlier stabilizer (linear basis, sqrt(V) length), for comparison
+    "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" --stabilizer linear \
+      --out "$OUT/updated-linear-$arr-$res"
   done
 done
 # frictionless platens by symmetry (billet + mirror image, periodic box shrinking in y)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sticking billet: stabilization strength (pair_style gsph stabilize alpha) against how far the
 # run gets before the indicator trips and against the platen force's error, with the
-# finite-element reference (mean of fvir / FE over strains 0.05-0.145). About 8 min on 2 cores.
+# finite-element reference (mean of fvir / FE over strains 0.05-0.145). About 15 min on 2 cores.
 # Usage: tools/study_billet_stabilize.sh [OUTDIR]   (default results/billet-stabilize)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -9,14 +9,16 @@ source "$ROOT/.venv/gsph-env.sh"
 PY="$ROOT/.venv/bin/python"
 OUT="${1:-$ROOT/results/billet-stabilize}"
 mkdir -p "$OUT"
-for res in coarse medium fine; do
-  for a in 0.3 1.0 2.0 4.0; do
-    [[ $res == fine && $a == 4.0 ]] && continue
-    for arr in structured unstructured; do
-      (cd "$ROOT" && "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" \
-        --stabilize "$a" --out "$OUT/$res-$a-$arr" > /dev/null) &
+for st in quadratic linear; do
+  for res in coarse medium fine; do
+    for a in 0.3 1.0 2.0 4.0; do
+      [[ $res == fine && $a == 4.0 ]] && continue
+      for arr in structured unstructured; do
+        (cd "$ROOT" && "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" \
+          --stabilizer "$st" --stabilize "$a" --out "$OUT/$st-$res-$a-$arr" > /dev/null) &
+      done
+      wait
     done
-    wait
   done
 done
 "$PY" - "$OUT" "$ROOT" <<'EOF'
@@ -29,21 +31,32 @@ from gsph.plots import read_table
 out = Path(sys.argv[1])
 fe = json.loads((root / "examples/billet/fe_reference.json").read_text())
 ref = np.array(fe["force_strain"])
-print("| alpha | resolution | tripped at (structured / unstructured) | stresses vs FE, 0.05-0.145 |")
-print("|---|---|---|---|")
-for a in ("0.3", "1.0", "2.0", "4.0"):
-    for res in ("coarse", "medium", "fine"):
-        trip, err = [], []
-        for arr in ("structured", "unstructured"):
-            d = out / f"{res}-{a}-{arr}"
-            if not (d / "summary.json").exists():
-                continue
-            s = json.loads((d / "summary.json").read_text())
-            trip.append("%.2f" % s["unstable_at"] if s["unstable_at"] else "none")
-            col = read_table(d / "table.txt")
-            st, fv = col["strain"], col["fvir"]
-            m = (st >= 0.05) & (st <= 0.145)
-            err.append("%+.1f" % (100 * (np.mean(fv[m] / np.interp(st[m], ref[:, 0], ref[:, 1])) - 1)))
-        if trip:
-            print(f"| {a} | {res} | {' / '.join(trip)} | {' / '.join(err)} % |")
+con = np.array(fe["contact"]["force_strain"])
+
+
+def err(e, f, r, lo, hi):
+    m = (e >= lo) & (e <= min(hi, r[-1, 0]))
+    return "%+.1f" % (100 * (np.mean(f[m] / np.interp(e[m], r[:, 0], r[:, 1])) - 1)) if m.sum() > 5 else "-"
+
+
+print("| stabilizer | alpha | resolution | tripped at (structured / unstructured) "
+      "| stresses vs FE, 0.05-0.145 | wall reaction vs FE with contact, 0.3-0.45 / 0.45-0.6 |")
+print("|---|---|---|---|---|---|")
+for sname in ("quadratic", "linear"):
+    for a in ("0.3", "1.0", "2.0", "4.0"):
+        for res in ("coarse", "medium", "fine"):
+            trip, small, large = [], [], []
+            for arr in ("structured", "unstructured"):
+                d = out / f"{sname}-{res}-{a}-{arr}"
+                if not (d / "summary.json").exists():
+                    continue
+                s = json.loads((d / "summary.json").read_text())
+                trip.append("%.2f" % s["unstable_at"] if s["unstable_at"] else "none")
+                col = read_table(d / "table.txt")
+                e = col["strain"]
+                small.append(err(e, col["fvir"], ref, 0.05, 0.145))
+                large.append(err(e, col["force"], con, 0.3, 0.45) + " / " + err(e, col["force"], con, 0.45, 0.6))
+            if trip:
+                print(f"| {sname} | {a} | {res} | {' / '.join(trip)} | {' / '.join(small)} % | "
+                      f"{'; '.join(large)} % |")
 EOF

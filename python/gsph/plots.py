@@ -177,11 +177,11 @@ def plot_billet_force(dirs, out):
             if at is not None:
                 j = int(np.argmin(np.abs(s - at)))
                 ax.plot(s[j], F[j], "x", color=c, ms=9, mew=2)
-        m = s <= 0.7
+        m = s <= 0.8
         if m.any():
             fmax = max(fmax, float(F[m].max()))
-    axes[0].set_xlim(0, 0.7)
-    axes[0].set_ylim(0, min(1.15 * fmax, 3.0 * billet_reference(0.7)))
+    axes[0].set_xlim(0, 0.8)
+    axes[0].set_ylim(0, min(1.15 * fmax, 3.0 * billet_reference(0.8)))
     axes[0].set_title("platen force (x: indicator tripped)")
     axes[1].set_yscale("log")
     axes[1].set_xlim(0, 0.95)

@@ -459,7 +459,7 @@ namespace {
   // y' = V S'^-1 S V^T y (S' the raised values), |y'|_inf <= |y|_2 <= sqrt(d) h < 2h.
   constexpr double WIDEN_MARGIN = 0.8;
   constexpr double WIDEN_RETRY = 2.0;           // the second try's spacing factor (see below)
-  constexpr double WIDEN_RETRY_VOLUME = 2.0;    // and the largest cell it may give
+  constexpr double WIDEN_RETRY_VOLUME = 2.0;    // and the largest cell it may give (below)
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
     const double floor = spacing / (2.0 * half);
@@ -578,8 +578,8 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   // third of its spacing, whose neighbours alternate sideways, are long slanted strips (seen in
   // the sticking billet's centre from strain 0.5 on: 0.26 of their volume when clipped)
   // (a free-surface cell of a convex body would close far outside it instead, so that try
-  // counts only if the cell is no larger than WIDEN_RETRY_VOLUME times the tight bound and
-  // stays within max_extent)
+  // counts only if the cell stays within max_extent and fills at most WIDEN_RETRY_VOLUME / 2^d
+  // of the try's bound: half of it in 2D, a quarter in 3D)
   double FinvW[9];
   const double *FinvL = Finv;
   if (spacing_factor > 0.0 && st == VORO_OK && surf) {
@@ -592,7 +592,8 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
       st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, &surf, &box);
       inv3(Finv, F);
       if (st == VORO_OK && surf && widen_loose(dim, F, half, WIDEN_RETRY * ls)) {
-        const double vtight =
+        // the try's bound at half its size (F is the widened one here)
+        const double vhalf =
             std::fabs(dim == 3 ? det3(F) : F[0] * F[4] - F[1] * F[3]) * std::pow(2.0 * half, dim);
         double FinvR[9], boxr = 0.0;
         bool surfr = false;
@@ -600,7 +601,7 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
         VoronoiCell &retry = work.retry_cell;
         const int str =
             deformed_fast(dim, xi, n, xj, Finv, FinvR, half, retry, work, &surfr, &boxr);
-        if (str == VORO_OK && !surfr && retry.volume <= WIDEN_RETRY_VOLUME * vtight &&
+        if (str == VORO_OK && !surfr && retry.volume <= WIDEN_RETRY_VOLUME * vhalf &&
             retry.rmax <= max_extent) {
           std::swap(cell, retry);
           surf = false;

@@ -95,8 +95,9 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // built again in one widened to spacing_factor x local_spacing where F is clearly thinner
 // (singular values of F raised), so an interior cell whose F says it is thinner than the
 // particles around it are apart is not taken for a surface cell. One that still reaches it
-// is tried once more at twice that spacing, and counts as interior if it then closes, is no
-// larger than twice the tight parallelepiped and stays within max_extent of the generator.
+// is tried once more at twice that spacing, and counts as interior if it then closes, fills at
+// most half (2D) or a quarter (3D) of that try's bound and stays within max_extent of the
+// generator.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
                           bool *surface = nullptr, double spacing_factor = 0.0,

@@ -192,9 +192,9 @@ def test_spacing_zero_clips_interior_cells(tmp_path):
 
 def test_total_lagrangian_billet_follows_the_finite_elements_through_the_fold(tmp_path_factory):
     """The total-Lagrangian kernel (stabilized, never reset) on the medium sticking billet:
-    past strain 0.6 (measured 0.67), and its wall reaction within 10 % of the finite elements
-    with contact in each strain band 0.15-0.3 / 0.3-0.45 / 0.45-0.6 (measured +5.0 / -0.7 /
-    -2.1 %)."""
+    past strain 0.6 (measured 0.66), and its wall reaction within 10 % of the finite elements
+    with contact in each strain band 0.15-0.3 / 0.3-0.45 / 0.45-0.6 (measured +5.0 / -1.1 /
+    -2.2 %)."""
     out = _stick_run(tmp_path_factory, "total")
     s = json.loads((out / "summary.json").read_text())
     assert s["max_stable_strain"] > 0.6
