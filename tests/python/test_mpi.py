@@ -47,12 +47,15 @@ def scene(procs, pair="gsph", refopt=""):
     return SCENE.format(procs=procs, material=MATERIAL, pair=pair, refopt=refopt)
 
 
-@pytest.mark.parametrize("np_", [2])
-def test_two_ranks_match_serial_after_migration(tmp_path, np_):
+# the default, and the quadratic stabilizer (its partners reach 1.5 supports: ghosts too)
+@pytest.mark.parametrize("np_,pair,refopt",
+                         [(2, "gsph", ""),
+                          (2, "gsph stabilize 1 stabilize/length smallest", " shape quadratic")])
+def test_two_ranks_match_serial_after_migration(tmp_path, np_, pair, refopt):
     for tag, procs, nranks in (("serial", "1 1 1", 1), ("mpi", f"{np_} 1 1", np_)):
         work = tmp_path / tag
         work.mkdir()
-        (work / "in.run").write_text(scene(procs) + f"""
+        (work / "in.run").write_text(scene(procs, pair, refopt) + f"""
 run 1000
 write_dump all custom final.dump {COLS} modify sort id format float %.17g
 """)
@@ -77,27 +80,29 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
 # velocity of velocity Verlet, the restarted run's setup with the full-step one, so the two runs
 # part at round-off times the viscous share of the force (measured: positions 5e-10, stresses
 # 2e-6 relative, as stress = modulus x strain amplifies position differences by E h / sigma).
-@pytest.mark.parametrize("pair,tol,tol_fields",
-                         [("gsph stabilize 0.1 weight volume", 1e-12, 1e-10),
-                          ("gsph stabilize 0.1 viscosity 0.2 0.5", 1e-8, 1e-5)])
-def test_restart_continues_exactly(tmp_path, pair, tol, tol_fields):
+@pytest.mark.parametrize("pair,tol,tol_fields,shape",
+                         [("gsph stabilize 0.1 weight volume", 1e-12, 1e-10, "yes"),
+                          ("gsph stabilize 0.1 viscosity 0.2 0.5", 1e-8, 1e-5, "yes"),
+                          ("gsph stabilize 1 stabilize/length smallest weight volume", 1e-12,
+                           1e-10, "quadratic")])
+def test_restart_continues_exactly(tmp_path, pair, tol, tol_fields, shape):
     full = tmp_path / "full"
     split = tmp_path / "split"
     full.mkdir()
     split.mkdir()
-    (full / "in.run").write_text(scene("1 1 1", pair, " shape yes") + f"""
+    (full / "in.run").write_text(scene("1 1 1", pair, f" shape {shape}") + f"""
 run 300
 write_dump all custom final.dump {COLS} modify sort id format float %.17g
 """)
     run_lmp(full / "in.run", full)
-    (split / "in.first").write_text(scene("1 1 1", pair, " shape yes") + """
+    (split / "in.first").write_text(scene("1 1 1", pair, f" shape {shape}") + """
 run 130
 write_restart mid.restart
 """)
     run_lmp(split / "in.first", split)
     (split / "in.second").write_text(f"""
 read_restart mid.restart
-fix ref all gsph/reference kernel updated every 20 shape yes
+fix ref all gsph/reference kernel updated every 20 shape {shape}
 fix mat all gsph/material {MATERIAL}
 fix int all gsph/integrate
 compute p all property/atom Fxx Fyy Fzz sxx syy sxy epsp
