@@ -171,6 +171,23 @@ def test_error_negative_spacing(lmp):
     assert "spacing must be >= 0, not -1" in msg
 
 
+def test_error_quadratic_shape_settings(lmp):
+    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference shape quadratic shape/support 0.5\n")
+    assert "shape/support must be >= 1, not 0.5" in msg
+
+
+def test_error_quadratic_shape_beyond_search(lmp):
+    """the quadratic fit's supports (1.5 x) must lie inside the search radius (1.2 x here)"""
+    script = BLOCK + SOLVER.replace("every 5", "every 5 search 1.2 shape quadratic") + "run 0\n"
+    msg = _error_of(lmp, script)
+    assert "the quadratic shape values of atom" in msg and "raise fix gsph/reference search" in msg
+
+
+def test_error_unknown_stabilize_length(lmp):
+    msg = _error_of(lmp, BLOCK + "pair_style gsph stabilize 1 stabilize/length tiny\n")
+    assert "stabilize/length must be volume or smallest, got tiny" in msg
+
+
 def test_error_unknown_kernel(lmp):
     msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference kernel lagrangian\n")
     assert "unknown kernel lagrangian" in msg
