@@ -570,8 +570,12 @@ GSPH::MLSNodes FixGSPHReference::candidate_nodes(int n)
 
 int FixGSPHReference::scni_atom(int i, int &n, GSPH::MLSNodes &nodes, double &wi)
 {
-  const double cmax = scni_cell(i, n);
-  n = faces_reach_filter(i, n, cmax);
+  // the largest support extent among the candidates: the cell and its quadrature points
+  // must leave room for it inside the search radius
+  double rjmax = 0.0;
+  for (int c = 0; c < n; c++) rjmax = MAX(rjmax, buf_ext[buf_cidx[c]]);
+  const double cmax = scni_cell(i, n, cutlist - rjmax);
+  n = faces_reach_filter(i, n, cmax, rjmax);
   nodes = candidate_nodes(n);
   int status = GSPH::scni_gradients(pass.dim, buf_cell, nodes, atom->radius[i],
                                     reinterpret_cast<double(*)[3]>(buf_B.data()), *work);
@@ -582,11 +586,12 @@ int FixGSPHReference::scni_atom(int i, int &n, GSPH::MLSNodes &nodes, double &wi
 }
 
 /* ----------------------------------------------------------------------
-   smoothing cell of atom i (buf_cell) among its n candidates; returns the largest distance
-   of a face centroid from the atom
+   smoothing cell of atom i (buf_cell) among its n candidates, no cell that a second widened
+   try gives reaching beyond max_extent; returns the largest distance of a face centroid from
+   the atom
 ------------------------------------------------------------------------- */
 
-double FixGSPHReference::scni_cell(int i, int n)
+double FixGSPHReference::scni_cell(int i, int n, double max_extent)
 {
   const int dim = pass.dim;
   const tagint *tag = atom->tag;
@@ -600,12 +605,9 @@ double FixGSPHReference::scni_cell(int i, int n)
   GSPH::VoronoiCell &cell = buf_cell;
   // optionally no thinner surface-cell test than the particles around are apart: F_acc can
   // be, after many resets at large distortion, and would clip interior cells
-  // a cell must leave its quadrature points' supports inside the search radius
-  double rjmax = 0.0;
-  for (int c = 0; c < n; c++) rjmax = MAX(rjmax, buf_ext[buf_cidx[c]]);
   const int status = GSPH::voronoi_cell_deformed(
       dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
-      cell, *work, nullptr, spacing_factor, cutlist - rjmax);
+      cell, *work, nullptr, spacing_factor, max_extent);
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);
@@ -618,11 +620,12 @@ double FixGSPHReference::scni_cell(int i, int n)
 /* ----------------------------------------------------------------------
    keep only the candidates whose kernel can reach a face centroid (within cmax): the MLS
    sums at every face then run over tens of nodes instead of the whole search sphere.
-   Returns how many of the n are kept, compacted to the front of buf_c*; checks that every
-   node whose kernel covers a face centroid is among the candidates of atom i
+   Returns how many of the n are kept, compacted to the front of buf_c*; checks, with rjmax
+   the largest support extent among them, that every node whose kernel covers a face centroid
+   is among the candidates of atom i
 ------------------------------------------------------------------------- */
 
-int FixGSPHReference::faces_reach_filter(int i, int n, double cmax)
+int FixGSPHReference::faces_reach_filter(int i, int n, double cmax, double rjmax)
 {
   // Every candidate is copied down and kept by advancing the count (kept at random: a
   // branch here mispredicts); only positions and indices, the rest follows in candidate_nodes
@@ -630,13 +633,11 @@ int FixGSPHReference::faces_reach_filter(int i, int n, double cmax)
   int *cidx = buf_cidx.data();
   const double *ext = buf_ext.data();
   int m = 0;
-  double rjmax = 0.0;    // largest extent of all n (this loop reads them anyway)
   // the quadratic shape values at the particle reach qreach x each support
   const double qreach = shape_quadratic ? shape_support : 0.0;
   for (int c = 0; c < n; c++) {
     const double p0 = cx[3 * c], p1 = cx[3 * c + 1], p2 = cx[3 * c + 2];
     const int j = cidx[c];
-    rjmax = MAX(rjmax, ext[j]);
     const double lim = MAX(cmax + ext[j], qreach * ext[j]);
     cx[3 * m] = p0;
     cx[3 * m + 1] = p1;

@@ -131,8 +131,8 @@ class FixGSPHReference : public Fix {
   int gather_candidates(int, bool);
   GSPH::MLSNodes candidate_nodes(int);
   int scni_atom(int, int &, GSPH::MLSNodes &, double &);
-  double scni_cell(int, int);
-  int faces_reach_filter(int, int, double);
+  double scni_cell(int, int, double);
+  int faces_reach_filter(int, int, double, double);
   int nodal_fallback(int, int &, GSPH::MLSNodes &);
   void check_mls_status(int, int, int);
   void shape_values(int, const GSPH::MLSNodes &, int);

@@ -463,23 +463,9 @@ namespace {
   bool widen_loose(int dim, double F[9], double half, double spacing)
   {
     const double floor = spacing / (2.0 * half);
-    // sigma_min^2 = the least eigenvalue of F^T F, at least its least Gershgorin bound: where
-    // that clears the margin (lattice-like F), the SVD would say the same
-    double C[3][3];
-    for (int a = 0; a < dim; ++a)
-      for (int b = 0; b < dim; ++b) {
-        C[a][b] = 0.0;
-        for (int k = 0; k < dim; ++k) C[a][b] += F[3 * k + a] * F[3 * k + b];
-      }
-    double lower = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < dim; ++a) {
-      double r = C[a][a];
-      for (int b = 0; b < dim; ++b)
-        if (b != a) r -= std::fabs(C[a][b]);
-      lower = std::min(lower, r);
-    }
+    // sigma_min^2 in closed form first: where it clears the margin (lattice-like F), no SVD
     const double need = WIDEN_MARGIN * floor;
-    if (lower >= need * need) return false;
+    if (smallest_stretch2(dim, F) >= need * need) return false;
     return dim == 3 ? raise_singular_values<3>(F, floor, WIDEN_MARGIN)
                     : raise_singular_values<2>(F, floor, WIDEN_MARGIN);
   }
@@ -584,13 +570,14 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   const double *FinvL = Finv;
   if (spacing_factor > 0.0 && st == VORO_OK && surf) {
     const double ls = spacing_factor * local_spacing(dim, xi, n, xj);
-    double F[9];
-    inv3(Finv, F);
+    double F0[9], F[9];
+    inv3(Finv, F0);
+    std::copy(F0, F0 + 9, F);
     if (widen_loose(dim, F, half, ls)) {
       inv3(F, FinvW);
       FinvL = FinvW;
       st = deformed_fast(dim, xi, n, xj, Finv, FinvL, half, cell, work, &surf, &box);
-      inv3(Finv, F);
+      std::copy(F0, F0 + 9, F);
       if (st == VORO_OK && surf && widen_loose(dim, F, half, WIDEN_RETRY * ls)) {
         // the try's bound at half its size (F is the widened one here)
         const double vhalf =
@@ -605,7 +592,6 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
             retry.rmax <= max_extent) {
           std::swap(cell, retry);
           surf = false;
-          box = boxr;
         }
       }
     }

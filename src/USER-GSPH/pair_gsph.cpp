@@ -151,6 +151,7 @@ void PairGSPH::compute(int eflag, int vflag)
     const double wJ = w * Jr;
     for (int k = 0; k < NF; k++) P[k] *= wJ;
 
+    const double v0 = vfrac[i] / det3(facc[i]);    // initial volume
     double kk = 0.0, d[3] = {0.0, 0.0, 0.0};
     if (stab_on) {
       // d_I = x_I - sum_J N_J(X_I) x_J + d_acc (see the stabilization note below)
@@ -158,13 +159,14 @@ void PairGSPH::compute(int eflag, int vflag)
       for (int a = 0; a < 3; a++) d[a] = da[a] - dn[a];
       // length of the penalty: sqrt(V) (volume), or the smallest spacing sigma_min(F_acc) l0
       // (smallest), so that rows squeezed together keep the restoring force a column needs
-      double l2;
-      if (stab_smallest) {
-        const double v0 = vfrac[i] / det3(facc[i]);
-        const double l02 = (dim == 3) ? std::cbrt(v0) * std::cbrt(v0) : v0;
-        l2 = std::min(GSPH::smallest_stretch2(dim, facc[i]), 1.0) * l02;
-      } else
-        l2 = (dim == 3) ? std::cbrt(vfrac[i]) * std::cbrt(vfrac[i]) : vfrac[i];
+      auto area = [dim](double v) {    // V^(2/d)
+        if (dim == 2) return v;
+        const double l = std::cbrt(v);
+        return l * l;
+      };
+      const double l2 = stab_smallest
+          ? std::min(GSPH::smallest_stretch2(dim, facc[i]), 1.0) * area(v0)
+          : area(vfrac[i]);
       kk = stab * mat->modulus * w / l2;
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
       if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -174,7 +176,6 @@ void PairGSPH::compute(int eflag, int vflag)
     // bookkeeping: density, energies, stable step, distortion since the reset
     const double vcur = Jr * vfrac[i];
     rho[i] = rmass[i] / vcur;
-    const double v0 = vfrac[i] / det3(facc[i]);    // initial volume
     if (eflag) {
       const double e = psi * v0;
       if (eflag_global) eng_vdwl += e;
