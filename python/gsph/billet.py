@@ -22,7 +22,6 @@ STABILIZERS = {"quadratic": {"alpha": 1.0, "shape": " shape quadratic",
                              "pair": " stabilize/length smallest"},
                "linear": {"alpha": 0.3, "shape": " shape yes", "pair": ""}}
 STABILIZER = "quadratic"
-STABILIZE = STABILIZERS[STABILIZER]["alpha"]
 
 
 def _lames(nu=NU):

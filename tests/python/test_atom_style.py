@@ -166,14 +166,20 @@ def test_error_unknown_keyword(lmp):
     assert "Unknown fix gsph/reference keyword: evry" in msg
 
 
-def test_error_negative_spacing(lmp):
-    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference spacing -1\n")
-    assert "spacing must be >= 0, not -1" in msg
+# one bad setting each: the command and the words its error must say
+BAD_SETTINGS = [
+    ("fix ref all gsph/reference spacing -1", "spacing must be >= 0, not -1"),
+    ("fix ref all gsph/reference shape quadratic shape/support 0.5",
+     "shape/support must be >= 1, not 0.5"),
+    ("pair_style gsph stabilize 1 stabilize/length tiny",
+     "stabilize/length must be volume or smallest, got tiny"),
+    ("fix ref all gsph/reference kernel lagrangian", "unknown kernel lagrangian"),
+]
 
 
-def test_error_quadratic_shape_settings(lmp):
-    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference shape quadratic shape/support 0.5\n")
-    assert "shape/support must be >= 1, not 0.5" in msg
+@pytest.mark.parametrize("command,words", BAD_SETTINGS)
+def test_error_bad_setting(lmp, command, words):
+    assert words in _error_of(lmp, BLOCK + command + "\n")
 
 
 def test_error_quadratic_shape_beyond_search(lmp):
@@ -181,16 +187,6 @@ def test_error_quadratic_shape_beyond_search(lmp):
     script = BLOCK + SOLVER.replace("every 5", "every 5 search 1.2 shape quadratic") + "run 0\n"
     msg = _error_of(lmp, script)
     assert "the quadratic shape values of atom" in msg and "raise fix gsph/reference search" in msg
-
-
-def test_error_unknown_stabilize_length(lmp):
-    msg = _error_of(lmp, BLOCK + "pair_style gsph stabilize 1 stabilize/length tiny\n")
-    assert "stabilize/length must be volume or smallest, got tiny" in msg
-
-
-def test_error_unknown_kernel(lmp):
-    msg = _error_of(lmp, BLOCK + "fix ref all gsph/reference kernel lagrangian\n")
-    assert "unknown kernel lagrangian" in msg
 
 
 def test_error_missing_volume(lmp):

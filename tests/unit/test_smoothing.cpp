@@ -493,12 +493,11 @@ TEST(Voronoi, DeformedCellSecondTryClosesSlantedStrip)
   std::vector<Vec3> rel;
   for (int j = 0; j < n; ++j) rel.push_back({SQUEEZED_NB[j][0], SQUEEZED_NB[j][1], 0.0});
   const auto *xr = reinterpret_cast<const double(*)[3]>(rel.data());
-  const double F[9] = {SQUEEZED_FACC[0], SQUEEZED_FACC[1], 0.0, SQUEEZED_FACC[2],
-                       SQUEEZED_FACC[3], 0.0, 0.0, 0.0, 1.0};
+  const double *F = SQUEEZED_FACC;
   double Finv[9];
   inv3(F, Finv);
   const double xi[3] = {0.0, 0.0, 0.0}, half = 0.5;    // initial spacing 1
-  const double vol = F[0] * F[4] - F[1] * F[3];          // the particle's volume
+  const double vol = F[0] * F[4] - F[1] * F[3];        // the particle's volume
   SmoothingWork work;
   VoronoiCell exact, cell, refused;
   ASSERT_EQ(voronoi_cell(2, xi, n, xr, 10.0, exact), VORO_OK);
@@ -507,9 +506,8 @@ TEST(Voronoi, DeformedCellSecondTryClosesSlantedStrip)
   EXPECT_FALSE(surf);
   EXPECT_NEAR(cell.volume, exact.volume, 1e-12 * exact.volume);
   EXPECT_GT(exact.volume, 0.5 * vol);
-  ASSERT_EQ(
-      voronoi_cell_deformed(2, xi, n, xr, Finv, half, refused, work, &surf_refused, 1.0, 0.1),
-      VORO_OK);
+  ASSERT_EQ(voronoi_cell_deformed(2, xi, n, xr, Finv, half, refused, work, &surf_refused, 1.0, 0.1),
+            VORO_OK);
   EXPECT_TRUE(surf_refused);
   EXPECT_LT(refused.volume, 0.3 * vol);
 }
