@@ -16,7 +16,12 @@ as a fraction of the gap), and the strain at which the tangent of the frictionle
 turns singular along the exact homogeneous solution (the discrete surface bifurcation).
 
     .venv/bin/python tools/fe_billet.py [--n 16] [--critical 4 8 16]
-        [--out examples/billet/fe_reference.json]     (about 6 min)
+        [--out examples/billet/fe_reference.json]     (about 8 min)
+    .venv/bin/python tools/fe_billet.py --fields-only  (about 2 min)
+
+Both write examples/billet/fe_fields.npz: the displacement field of the run with contact at
+gsph.billet.FIELD_STRAINS (P2 dofs of _model(n)), against which gsph.billet.fe_position_error
+measures where the particles of a run are.
 
 It also solves the sticking billet held half a particle spacing inside its ends, for each
 particle resolution (inset_force_strain): how particle runs behave whose walls hold the end rows
@@ -142,12 +147,13 @@ def homogeneous_critical_strain(n, lo=0.3, hi=0.9):
 
 
 def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0,
-          contact=False, state=None):
+          contact=False, state=None, record=None):
     """Platen force against the average strain of the whole billet (platen travel / L).
     contact: side-surface nodes that reach the platen plane stick to it from then on (the
     step is solved again with them held on the plane where they reached it), so the fold-over
     is followed instead of passing through the platen; their reactions count in the platen
-    force."""
+    force. record: strains at which the steps end exactly and the displacement is kept
+    (state["fields"] = {strain: u}; without it the steps are as before)."""
     from skfem import asm, condense, solve as lin_solve
 
     m = _model(n, slip, inset)
@@ -163,8 +169,13 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
     assert np.allclose(basis.doflocs[:, side_x], basis.doflocs[:, side_y])
     held = np.zeros(len(side_y), bool)    # side nodes stuck to the platen
     x_held = np.zeros(len(side_y))         # their x displacement, frozen at contact
+    pending = sorted(record or [])
+    fields = {}
     while strain < strain_end - 1e-12 and step > 1e-4:
         target = min(strain + step, strain_end)
+        ahead = [r for r in pending if r > strain + 1e-12]
+        if ahead:
+            target = min(target, ahead[0])
         gap = hy - h * target    # platen plane (of the held material) at the end of the step
         trial = u.copy()
         # start from the last converged state with the platen moved to its new position
@@ -197,6 +208,8 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
             x_held[arrived] = trial[side_x[arrived]]
             continue
         u, strain = trial, target
+        if any(abs(strain - r_) < 1e-12 for r_ in pending):
+            fields[min(pending, key=lambda r_: abs(strain - r_))] = u.copy()
         r = asm(residual, basis, u=basis.interpolate(u))
         # quarter model: the platen force on half the width; x2 for the whole platen
         force = -2.0 * float(r[top_y].sum() + r[side_y[held]].sum())
@@ -215,12 +228,30 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
                   flush=True)
         step = min(d_strain, 2.0 * step)
     if state is not None:
-        state.update(model=m, u=u, gap=hy - h * strain)
+        state.update(model=m, u=u, gap=hy - h * strain, fields=fields)
     return {"elements": int(mesh.t.shape[1]), "element": "P2 triangles, quarter model",
             "columns": ["strain", "force", "Jmin", "side beyond platen / gap"]
             + (["side nodes on the platen"] if contact else []),
             "n": n, "last_converged_strain": strain, "fold_onto_platen_at": fold_at,
             "force_strain": rows}
+
+
+FIELDS = ROOT / "examples/billet/fe_fields.npz"
+
+
+def write_fields(n, out=FIELDS):
+    """The displacement field of the sticking billet with contact (quarter model, P2 dofs of
+    _model(n)) at gsph.billet.FIELD_STRAINS, up to the last converged strain, for the particle
+    position comparison (gsph.billet.fe_position_error)."""
+    from gsph.billet import FIELD_STRAINS
+    st = {}
+    solve(n, strain_end=max(FIELD_STRAINS), verbose=False, contact=True, state=st,
+          record=FIELD_STRAINS)
+    strains = sorted(st["fields"])
+    np.savez_compressed(out, n=n, half=0.5 * L, strains=np.array(strains),
+                        u=np.array([st["fields"][s_] for s_ in strains]))
+    print(f"displacement fields at strains {', '.join(f'{s_:g}' for s_ in strains)}: wrote {out}")
+    return strains
 
 
 def main():
@@ -230,7 +261,12 @@ def main():
     ap.add_argument("--critical", type=int, nargs="*", default=[4, 8, 16],
                     help="meshes for the bifurcation strain of the frictionless model")
     ap.add_argument("--out", default=str(ROOT / "examples/billet/fe_reference.json"))
+    ap.add_argument("--fields-only", action="store_true",
+                    help=f"only write the displacement fields ({FIELDS.name}, about 2 min)")
     a = ap.parse_args()
+    write_fields(a.n)
+    if a.fields_only:
+        return 0
     res = solve(a.n)
     # the same billet with its side surface sticking where it folds onto the platen
     rc = solve(a.n, verbose=False, contact=True)

@@ -28,3 +28,5 @@ done
 R="$OUT"
 "$PY" -m gsph.plots billet-edge "$R"/symmetric-structured-{coarse,medium,fine} \
   "$R"/symmetric-unstructured-{coarse,medium,fine} --out "$ROOT/examples/billet/billet_surface_mode.png"
+# trips and particle positions against the finite elements (mean (max) distance, spacings)
+"$PY" -m gsph.study_table billet "$R" | tee "$R/positions.md"

@@ -41,6 +41,12 @@ def run(args):
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
+    if scene is billet and info.get("platen") == "stick":
+        summary["fe_position_error"] = billet.fe_position_error(
+            out, info["spacing"], info["particles_per_billet"])
+    if scene is billet and info.get("platen") == "symmetric":
+        summary["exact_position_error"] = billet.exact_position_error(
+            out, info["spacing"], info["particles_per_billet"])
     if res.error:
         summary["stable"] = False
         # a run stopped by an error (e.g. an inverted particle) became unphysical right there

@@ -1,4 +1,6 @@
 """Rubber billet compression (paper §5.1): 2D plane strain between rigid sticking platens."""
+from pathlib import Path
+
 import numpy as np
 
 from .geometry import (shot_commands, lattice_2d, with_mirror_image, write_gsph_data,
@@ -257,16 +259,19 @@ run 10000000
 # output of deformed configurations (all variants)
 
 DUMP_STRAINS = (0.25, 0.5, 0.9)
+# frames for the comparison of particle positions with the finite elements (fe_position_error)
+FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+SHOT_STRAINS = tuple(sorted(set(DUMP_STRAINS) | set(FIELD_STRAINS)))
 
 
 
 def dump_commands(jcol, tnow="time", last_every=50):
-    """config.dump: one frame on the first step at or past each average strain of DUMP_STRAINS
-    (see _shot_commands). last.<step>.dump: the latest state every `last_every`
+    """config.dump: one frame on the first step at or past each average strain of SHOT_STRAINS
+    (DUMP_STRAINS for the pictures and FIELD_STRAINS; see _shot_commands). last.<step>.dump: the latest state every `last_every`
     steps (kept: one file), i.e. where a run stopped. Columns: id x y z J. The TIME item is wrong
     for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step column."""
     fmt = "format float %.7g"
-    return f"""{shot_commands([e * L / SPEED for e in DUMP_STRAINS], tnow)}
+    return f"""{shot_commands([e * L / SPEED for e in SHOT_STRAINS], tnow)}
 dump cfg all custom 1 config.dump id x y z {jcol}
 dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
 dump last all custom {last_every} last.*.dump id x y z {jcol}
@@ -388,6 +393,89 @@ thermo 500
 thermo_style custom step f_dtfix dt ke v_strain v_force c_h[1]
 run 10000000
 """
+
+
+# ---------------------------------------------------------------------------------------------
+# particle positions against the finite elements with contact (tools/fe_billet.py --fields-only)
+
+FE_FIELDS = Path(__file__).resolve().parents[2] / "examples" / "billet" / "fe_fields.npz"
+
+
+def fe_positions(fields, X, k):
+    """Where the finite elements put the material points X (N x >= 2, billet frame, centre at
+    (L/2, L/2)) at strain fields["strains"][k]: the quarter model's P2 displacement (dofs of
+    tools/fe_billet.py _model, x and y interleaved), mirrored into the other quarters."""
+    from skfem import Basis, ElementTriP2, MeshTri
+    n, h = int(fields["n"]), float(fields["half"])
+    grid = np.linspace(0.0, h, n + 1)
+    basis = Basis(MeshTri.init_tensor(grid, grid), ElementTriP2())
+    rel = np.asarray(X, float)[:, :2] - h
+    q = np.clip(np.abs(rel), 0.0, h)
+    P = basis.probes(q.T)
+    u = np.asarray(fields["u"][k])
+    return h + np.sign(rel) * (q + np.stack([P @ u[0::2], P @ u[1::2]], axis=1))
+
+
+def _field_frames(run_dir, whole):
+    """(target strain, frame, initial positions of the frame's particles) for the first
+    config.dump frame within 0.005 past each of FIELD_STRAINS; frames with fewer particles than
+    `whole` (MACHDYN deletes some) are left out: no one-to-one comparison."""
+    from .plots import Run, read_data_positions, read_dump
+    ids, X = read_data_positions(run_dir / "billet.data")
+    pos = dict(zip(ids.tolist(), X))
+    run = Run(run_dir)
+    seen = set()
+    for fr in read_dump(run_dir / "config.dump"):
+        e = SPEED * run.frame_time(fr) / L
+        tgt = min(FIELD_STRAINS, key=lambda x: abs(x - e))
+        if abs(tgt - e) > 0.005 or tgt in seen or len(fr["id"]) != whole:
+            continue
+        seen.add(tgt)
+        yield tgt, fr, np.array([pos[int(i)] for i in fr["id"]])
+
+
+def _distance_rows(rows, spacing):
+    return [[float(e), float(d.mean() / spacing), float(d.max() / spacing)] for e, d in rows]
+
+
+def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
+    """Distance of every particle from where the finite elements with contact put the same
+    material point, in initial spacings: [[strain, mean, max], ...] at the config.dump frames
+    of FIELD_STRAINS that the fields reach (sticking platens; [] without the fields file).
+    The frames lie within one time step past their strain (~2e-4 in strain)."""
+    run_dir = Path(run_dir)
+    if not (Path(fields_path).exists() and (run_dir / "config.dump").exists()):
+        return []
+    fields = np.load(fields_path)
+    fe_strains = np.asarray(fields["strains"])
+    rows = []
+    for tgt, fr, X in _field_frames(run_dir, particles):
+        k = int(np.argmin(np.abs(fe_strains - tgt)))
+        if abs(fe_strains[k] - tgt) > 1e-9:
+            continue
+        xfe = fe_positions(fields, X, k)
+        rows.append((tgt, np.hypot(fr["x"] - xfe[:, 0], fr["y"] - xfe[:, 1])))
+    return _distance_rows(rows, spacing)
+
+
+def exact_position_error(run_dir, spacing, particles):
+    """Frictionless platens by symmetry (--platen symmetric): distance of every billet particle
+    from the exact homogeneous solution x = L/2 + a (X - L/2), y = l Y (l = 1 - strain, a from
+    _lateral_stretch; the symmetry plane y = 0 stays), in initial spacings, [[strain, mean,
+    max], ...] at the config.dump frames of FIELD_STRAINS. Past the surface bifurcation
+    (surface_instability_strain, 0.457) the particles may leave it."""
+    run_dir = Path(run_dir)
+    if not (run_dir / "config.dump").exists():
+        return []
+    rows = []
+    for tgt, fr, X in _field_frames(run_dir, particles):
+        # the frame's own strain (within a step of tgt), not tgt
+        e = SPEED * float(fr["time"]) / L if fr["time"] is not None else tgt
+        l_ = 1.0 - e
+        a = _lateral_stretch(l_)
+        rows.append((tgt, np.hypot(fr["x"] - (0.5 * L + a * (X[:, 0] - 0.5 * L)),
+                                   fr["y"] - l_ * X[:, 1])))
+    return _distance_rows(rows, spacing)
 
 
 def summarize(names, table):

@@ -1,4 +1,7 @@
-"""Markdown table of a study folder: python -m gsph.study_table taylor DIR (one run per folder)."""
+"""Markdown table of a study folder (one run per folder):
+python -m gsph.study_table taylor DIR     Taylor bar results
+python -m gsph.study_table billet DIR     billet trips and particle positions against the finite
+                                          elements (summary key fe_position_error)"""
 import json
 import sys
 from pathlib import Path
@@ -21,12 +24,35 @@ def taylor_rows(root):
     return head + rows
 
 
+BILLET_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+
+
+def billet_rows(root):
+    """Per sticking-platen run: the strain where its indicator tripped and the mean (max)
+    distance of its particles from the finite-element positions, in initial spacings."""
+    rows = []
+    for s_path in sorted(Path(root).glob("*/summary.json")):
+        s = json.loads(s_path.read_text())
+        if s.get("scene") != "billet" or s.get("platen") != "stick":
+            continue
+        pe = {round(e, 2): (m, x) for e, m, x in s.get("fe_position_error") or []}
+        trip = s.get("unstable_at")
+        cells = " | ".join(f"{pe[e][0]:.2f} ({pe[e][1]:.2f})" if e in pe else "–"
+                           for e in BILLET_STRAINS)
+        rows.append(f"| {s_path.parent.name} | {s['particles']} | "
+                    f"{'-' if trip is None else f'{trip:.2f}'} | {cells} |")
+    head = ["| run | particles | trip | " + " | ".join(f"{e:g}" for e in BILLET_STRAINS) + " |",
+            "|" + "---|" * (3 + len(BILLET_STRAINS))]
+    return head + rows
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 2 or argv[0] != "taylor":
+    tables = {"taylor": taylor_rows, "billet": billet_rows}
+    if len(argv) != 2 or argv[0] not in tables:
         print(__doc__)
         return 1
-    print("\n".join(taylor_rows(argv[1])))
+    print("\n".join(tables[argv[0]](argv[1])))
     return 0
 
 

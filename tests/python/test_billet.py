@@ -40,6 +40,13 @@ def test_frictionless_billet_force_matches_exact_solution(tmp_path):
     edge = np.array(s["edge_deviation"])
     assert np.isfinite(edge[:, 1]).all()
     assert edge[edge[:, 0] < 0.3, 1].max() < 0.3
+    # and every particle follows the exact homogeneous positions, to the breathing the platens'
+    # start sets off (measured mean 0.11 / 0.06 / 0.12 / 0.07 / 0.08 / 0.05 spacings at strains
+    # 0.1 ... 0.6, about 0.5 % of L at every resolution: inertia, not the discretization)
+    pe = {round(e, 2): (mean, mx) for e, mean, mx in s["exact_position_error"]}
+    assert sorted(pe)[:6] == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    for e in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
+        assert pe[e][0] < 0.2 and pe[e][1] < 0.4, (e, pe[e])
 
 
 def test_exact_solution_limits():
@@ -167,6 +174,22 @@ def test_sticking_billet_wall_reaction_at_large_strain(medium_stick):
         wall, _ = _mean_ratios(medium_stick, ref_c, lo, hi)
         assert abs(wall - 1.0) < 0.10, (lo, hi, wall)
     assert read_table(medium_stick / "table.txt")["cells"].min() > 0.9
+
+
+def test_sticking_billet_particles_follow_the_finite_elements(medium_stick):
+    """Field-level check of the medium updated billet: at strains 0.1 ... 0.5 its particles lie
+    on average within 0.3 initial spacings of where the finite elements with contact put the
+    same material points (examples/billet/fe_fields.npz; measured 0.07 / 0.05 / 0.10 / 0.17 /
+    0.24; finite elements with 16 and 32 elements per quarter side differ by 0.01 spacings at
+    0.6). Beyond, the particles depart from the finite elements (0.68 at 0.6, 1.6 at 0.7, half
+    the coarse billet's distance in units of L: README, 'Positions against the finite
+    elements'), which this test records as an upper end: no more than 2.5 spacings at 0.7."""
+    s = json.loads((medium_stick / "summary.json").read_text())
+    pe = {round(e, 2): (mean, mx) for e, mean, mx in s["fe_position_error"]}
+    assert [0.1, 0.2, 0.3, 0.4, 0.5] == [e for e in sorted(pe) if e <= 0.5]
+    for e in (0.1, 0.2, 0.3, 0.4, 0.5):
+        assert pe[e][0] < 0.3, (e, pe[e])
+    assert pe[0.7][0] < 2.5, pe[0.7]
 
 
 def test_spacing_zero_clips_interior_cells(tmp_path):

@@ -53,3 +53,43 @@ def test_fe_contact_follows_the_fold_and_its_reactions_hold_the_platen_force():
     assert fe_billet.virial_force(state["model"], state["u"], state["gap"]) == pytest.approx(
         f, rel=1e-9)
     assert all(b[1] > a[1] for a, b in zip(rows, rows[1:]))
+
+
+def test_fe_positions_map_material_points_through_the_mirrored_quarter():
+    """gsph.billet.fe_positions rebuilds the quarter model's P2 space from n alone: with the
+    exact homogeneous field u = ((a - 1) x, (l - 1) y) on the dofs of tools/fe_billet.py's
+    _model, every material point of the whole billet lands at c + (a, l) (X - c), in all four
+    quarters (x and y interleaved as the model's dofs, mirrored about the centre c)."""
+    import numpy as np
+    from gsph.billet import L, fe_positions
+    n, a, l_ = 4, 1.3, 0.6
+    basis = fe_billet._model(n)["basis"]
+    u = np.zeros(basis.N)
+    u[0::2] = (a - 1.0) * basis.doflocs[0, 0::2]
+    u[1::2] = (l_ - 1.0) * basis.doflocs[1, 1::2]
+    rng = np.random.default_rng(7)
+    X = rng.uniform(0.0, L, size=(50, 2))
+    X[:4] = [[0.0, 0.0], [L, L], [0.5 * L, L], [0.0, 0.5 * L]]    # corners and edges
+    got = fe_positions({"n": n, "half": 0.5 * L, "u": [u]}, X, 0)
+    want = 0.5 * L + (X - 0.5 * L) * [a, l_]
+    assert np.abs(got - want).max() < 1e-12
+
+
+def test_fe_fields_file_holds_the_contact_solution_at_the_field_strains():
+    """examples/billet/fe_fields.npz (tools/fe_billet.py --fields-only): the sticking billet
+    with contact at gsph.billet.FIELD_STRAINS, every strain reached, the platen row where the
+    platen put it (y = L/2 + (1 - strain) L/2, x unchanged on the sticking platen) and the
+    centre where symmetry holds it."""
+    import numpy as np
+    from gsph.billet import FE_FIELDS, FIELD_STRAINS, L, fe_positions
+    f = np.load(FE_FIELDS)
+    assert list(f["strains"]) == pytest.approx(list(FIELD_STRAINS))
+    assert f["u"].shape[1] == 2 * (2 * int(f["n"]) + 1) ** 2
+    xs = np.linspace(0.0, L, 9)
+    top = np.stack([xs, np.full_like(xs, L)], axis=1)
+    for k, s in enumerate(f["strains"]):
+        p = fe_positions(f, top, k)
+        assert np.abs(p[:, 1] - (0.5 * L + (1.0 - s) * 0.5 * L)).max() < 1e-12
+        assert np.abs(p[:, 0] - xs).max() < 1e-12
+        c = fe_positions(f, np.array([[0.5 * L, 0.5 * L]]), k)
+        assert np.abs(c - 0.5 * L).max() < 1e-12
