@@ -1,6 +1,6 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
-[--np N] --out DIR"""
+[--strain-end E] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -27,6 +27,10 @@ def run(args):
         kw["stabilizer"] = args.stabilizer
     if args.spacing is not None:
         kw["spacing"] = args.spacing
+    if args.strain_end is not None:
+        if args.scene != "billet":
+            raise SystemExit("--strain-end is a billet option")
+        kw["strain_end"] = args.strain_end
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
@@ -119,6 +123,9 @@ def main(argv=None):
     r.add_argument("--spacing", type=float, default=None,
                    help="fix gsph/reference spacing C (surface-cell test no thinner than C x the "
                    "local particle spacing; default 1, 0 = the bound of F_acc alone)")
+    r.add_argument("--strain-end", type=float, default=None,
+                   help="billet: stop at this average strain (default 0.92; summary 'stable' "
+                   "then stays false below 0.9)")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)

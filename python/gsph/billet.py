@@ -128,7 +128,7 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
-          stabilizer=STABILIZER):
+          stabilizer=STABILIZER, strain_end=STRAIN_END):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
@@ -158,7 +158,6 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     ylo, yhi = pts[:, 1].min(), pts[:, 1].max()
     gap0 = L
     v = 0.5 * SPEED
-    t_end = STRAIN_END * L / SPEED
     common = f"""
 variable t equal time
 variable strain equal {SPEED}*time/{gap0}
@@ -170,7 +169,7 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
         if platen != "stick":
             raise ValueError(f"billet variant {variant}: MACHDYN runs have sticking platens only "
                              f"(--platen stick), not {platen}")
-        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn)
+        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn, strain_end)
     else:
         if symmetric:
             # frictionless platens by symmetry: the billet and its mirror image in a box
@@ -236,7 +235,7 @@ compute edge edge reduce ave x v_xx
 variable edge equal sqrt(abs(c_edge[2]-c_edge[1]*c_edge[1]))/{dx:.12g}
 fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[4]) $(c_h[5]) $(v_edge){"" if symmetric else " $(v_fvir)"} $(f_ref[6])" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff edge{"" if symmetric else " fvir"} cells"
 fix halt all halt 50 v_bad > 0.5 error continue
-fix hend all halt 50 v_strain > {STRAIN_END} error continue
+fix hend all halt 50 v_strain > {strain_end} error continue
 compute pJ all property/atom J
 {dump_commands("c_pJ")}
 thermo 500
@@ -249,7 +248,7 @@ run 10000000
     (workdir / "in.billet").write_text(script)
     nsim = int(pts.shape[0]) * (2 if platen == "symmetric" and variant not in ("tlsph", "ulsph")
                                 else 1)
-    return {"particles": nsim, "particles_per_billet": int(pts.shape[0]),
+    return {"particles": nsim, "particles_per_billet": int(pts.shape[0]), "strain_end": strain_end,
             "arrangement": arrangement, "platen": platen,
             "spacing": dx,
             "support_radius": R}
@@ -306,7 +305,7 @@ def _nn_affine_commands(dx, smin):
     return "\n".join(lines)
 
 
-def _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn):
+def _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn, strain_end=STRAIN_END):
     import os
     h = SMD_SUPPORT * dx                  # kernel support h = r_i + r_j
     # GSPH_MACHDYN_HALT=hard: stop only on the hard indicators (det F out of range, particle
@@ -387,7 +386,7 @@ variable nbad equal c_h[4]+c_nd+c_ne
 variable bad equal {clump}(v_Jmin<=0)||(v_nbad>0)
 fix out all print 50 "${{t}} ${{strain}} ${{force}} $(c_h[1]) ${{Jmin}} ${{Jmax}} ${{nbad}} ${{nnaff}} $(c_nd) $(c_ne) $(ke) $(step)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff ndel nesc ke step"
 fix halt all halt 50 v_bad > 0.5 error continue
-fix hend all halt 50 v_strain > {STRAIN_END} error continue
+fix hend all halt 50 v_strain > {strain_end} error continue
 {dump_commands("v_J", tnow="f_dtfix")}
 thermo 500
 thermo_style custom step f_dtfix dt ke v_strain v_force c_h[1]

@@ -192,6 +192,18 @@ def test_sticking_billet_particles_follow_the_finite_elements(medium_stick):
     assert pe[0.7][0] < 2.5, pe[0.7]
 
 
+def test_strain_end_stops_the_run_there(tmp_path):
+    """--strain-end E stops the billet at the first check (every 50 steps) past E, and the
+    summary records it (tools/billet_accuracy_cost.py compares the methods at one strain)."""
+    pytest.importorskip("lammps")
+    s = run_billet(tmp_path / "b", "--strain-end", "0.15")
+    assert s["strain_end"] == 0.15
+    last = s["force_strain"][-1][0]
+    assert 0.15 < last < 0.16, last
+    assert s["unstable_at"] is None and not s["stable"]
+    assert [round(e, 2) for e, *_ in s["fe_position_error"]] == [0.1]
+
+
 def test_spacing_zero_clips_interior_cells(tmp_path):
     """fix gsph/reference spacing 0 (the surface-cell test from F_acc alone, the earlier
     default) on the coarse billet: distorted interior cells reach the bound from strain 0.3 on
