@@ -231,7 +231,14 @@ void FixGSPHReference::setup_post_neighbor()
 
 void FixGSPHReference::setup_pre_force(int)
 {
-  if (!built) build();
+  if (!built) {
+    build();
+  } else if (maxpartner_seen == 0) {
+    // restarted: the rows came from the restart file (f_ID[3] = their most partners)
+    int mp = 0;
+    for (int i = 0; i < atom->nlocal; i++) mp = MAX(mp, npartner[i]);
+    MPI_Allreduce(&mp, &maxpartner_seen, 1, MPI_INT, MPI_MAX, world);
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -318,6 +325,7 @@ void FixGSPHReference::build()
   // wait in buf_pj/pb/pn (row, first entry in buf_ovrow) until the arrays have grown
   pass.mp_old = maxpartner;
   pass.maxlocal = 0;
+  pass.maxkept = 0;
   buf_pj.clear();
   buf_pb.clear();
   buf_pn.clear();
@@ -450,6 +458,7 @@ void FixGSPHReference::build_atom(int i)
   if (buf_keep.size() < static_cast<size_t>(n)) buf_keep.resize(n);
   GSPH::prune_gradients(pass.dim, n, buf_cx.data(), buf_B.data(), buf_keep.data(), prune_tol,
                         store_shape ? buf_N.data() : nullptr);
+  pass.maxkept = MAX(pass.maxkept, n);
   store_partners(i, n);
 }
 
@@ -831,10 +840,15 @@ void FixGSPHReference::flush_overflow()
   const tagint *tag = atom->tag;
   const std::vector<int> &pj = buf_pj, &ovrow = buf_ovrow;
   const std::vector<double> &pb = buf_pb, &pn = buf_pn;
-  int maxall = 0;
-  MPI_Allreduce(&pass.maxlocal, &maxall, 1, MPI_INT, MPI_MAX, world);
+  int loc[2] = {pass.maxlocal, pass.maxkept}, all[2] = {0, 0};
+  MPI_Allreduce(loc, all, 2, MPI_INT, MPI_MAX, world);
+  const int maxall = all[0];
+  maxpartner_seen = MAX(maxpartner_seen, maxall);
+  // Grown rows get room for what the kept candidates could become, up to 1.5x: the first
+  // reset of a lattice splits its degenerate Voronoi vertices (57 -> 81 partners in 3D), and
+  // regrowing every row then (new arrays, the overflow copied in) cost a third of that reset.
   // grow_partners keeps the first min(npartner, mp_old) entries of every row
-  if (maxall > maxpartner) grow_partners(maxall);
+  if (maxall > maxpartner) grow_partners(MAX(maxall, MIN(all[1], (3 * maxall + 1) / 2)));
   for (size_t r = 0; r < ovrow.size(); r += 2) {
     const int i = ovrow[r], first = ovrow[r + 1];
     for (int k = mp_old; k < npartner[i]; k++) {
@@ -1110,7 +1124,7 @@ double FixGSPHReference::compute_vector(int n)
 {
   if (n == 0) return static_cast<double>(nresets);
   if (n == 1) return reset_time;
-  if (n == 2) return static_cast<double>(maxpartner);
+  if (n == 2) return static_cast<double>(maxpartner_seen);
   if (n == 3) return maxdev;
   if (n == 4) return static_cast<double>(nfallback);
   if (n == 5) return cell_ratio;

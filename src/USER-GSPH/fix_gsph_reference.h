@@ -69,6 +69,7 @@ class FixGSPHReference : public Fix {
   class NeighList *list;
 
   int maxpartner, nmax_local;
+  int maxpartner_seen = 0;    // most partners of an atom in any build (f_ID[3])
   int *npartner;
   tagint **partner;
   double **bgrad;    // 3*maxpartner per atom
@@ -115,6 +116,7 @@ class FixGSPHReference : public Fix {
     double rc2 = 0.0;         // squared compact-list radius (search + skin)
     int mp_old = 0;           // maxpartner when the build started (row width)
     int maxlocal = 0;         // most partners of a local atom
+    int maxkept = 0;          // most kept candidates of a local atom (bound of its partners)
   } pass;
   std::unique_ptr<int[]> comp_j;    // list entries within search + skin, per atom
   std::vector<int> comp_off;
