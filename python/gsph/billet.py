@@ -248,7 +248,8 @@ run 10000000
     (workdir / "in.billet").write_text(script)
     nsim = int(pts.shape[0]) * (2 if platen == "symmetric" and variant not in ("tlsph", "ulsph")
                                 else 1)
-    return {"particles": nsim, "particles_per_billet": int(pts.shape[0]), "strain_end": strain_end,
+    return {"particles": nsim, "particles_per_billet": int(pts.shape[0]),
+            "strain_end": strain_end,
             "arrangement": arrangement, "platen": platen,
             "spacing": dx,
             "support_radius": R}
@@ -263,12 +264,12 @@ FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
 SHOT_STRAINS = tuple(sorted(set(DUMP_STRAINS) | set(FIELD_STRAINS)))
 
 
-
 def dump_commands(jcol, tnow="time", last_every=50):
     """config.dump: one frame on the first step at or past each average strain of SHOT_STRAINS
-    (DUMP_STRAINS for the pictures and FIELD_STRAINS; see _shot_commands). last.<step>.dump: the latest state every `last_every`
-    steps (kept: one file), i.e. where a run stopped. Columns: id x y z J. The TIME item is wrong
-    for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step column."""
+    (DUMP_STRAINS for the pictures and FIELD_STRAINS; see _shot_commands). last.<step>.dump:
+    the latest state every `last_every` steps (kept: one file), i.e. where a run stopped.
+    Columns: id x y z J. The TIME item is wrong for MACHDYN runs (see _machdyn_script): map
+    their TIMESTEP through the table's step column."""
     fmt = "format float %.7g"
     return f"""{shot_commands([e * L / SPEED for e in SHOT_STRAINS], tnow)}
 dump cfg all custom 1 config.dump id x y z {jcol}

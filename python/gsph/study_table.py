@@ -6,6 +6,8 @@ import json
 import sys
 from pathlib import Path
 
+from .billet import FIELD_STRAINS
+
 
 def taylor_rows(root):
     rows = []
@@ -24,9 +26,6 @@ def taylor_rows(root):
     return head + rows
 
 
-BILLET_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
-
-
 def billet_rows(root):
     """Per sticking-platen run: the strain where its indicator tripped and the mean (max)
     distance of its particles from the finite-element positions, in initial spacings."""
@@ -38,11 +37,11 @@ def billet_rows(root):
         pe = {round(e, 2): (m, x) for e, m, x in s.get("fe_position_error") or []}
         trip = s.get("unstable_at")
         cells = " | ".join(f"{pe[e][0]:.2f} ({pe[e][1]:.2f})" if e in pe else "–"
-                           for e in BILLET_STRAINS)
+                           for e in FIELD_STRAINS)
         rows.append(f"| {s_path.parent.name} | {s['particles']} | "
                     f"{'-' if trip is None else f'{trip:.2f}'} | {cells} |")
-    head = ["| run | particles | trip | " + " | ".join(f"{e:g}" for e in BILLET_STRAINS) + " |",
-            "|" + "---|" * (3 + len(BILLET_STRAINS))]
+    head = ["| run | particles | trip | " + " | ".join(f"{e:g}" for e in FIELD_STRAINS) + " |",
+            "|" + "---|" * (3 + len(FIELD_STRAINS))]
     return head + rows
 
 

@@ -97,19 +97,27 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
     run_lmp(full / "in.run", full)
     (split / "in.first").write_text(scene("1 1 1", pair, f" shape {shape}") + """
 run 130
+print "MAXPARTNERS $(f_ref[3])"
 write_restart mid.restart
 """)
-    run_lmp(split / "in.first", split)
+    first = run_lmp(split / "in.first", split)
     (split / "in.second").write_text(f"""
 read_restart mid.restart
 fix ref all gsph/reference kernel updated every 20 shape {shape}
 fix mat all gsph/material {MATERIAL}
 fix int all gsph/integrate
 compute p all property/atom Fxx Fyy Fzz sxx syy sxy epsp
+run 0 post no
+print "MAXPARTNERS $(f_ref[3])"
 run 170
 write_dump all custom final.dump {COLS} modify sort id format float %.17g
 """)
-    run_lmp(split / "in.second", split)
+    second = run_lmp(split / "in.second", split)
+    # f_ID[3] after the restart: the most partners of the restored rows (not 0), at most the
+    # most of any build before it
+    maxp = [float(ln.split()[1]) for p_ in (first, second) for ln in p_.stdout.splitlines()
+            if ln.startswith("MAXPARTNERS")]
+    assert len(maxp) == 2 and 0 < maxp[1] <= maxp[0], maxp
     a = read_dump(full / "final.dump")
     b = read_dump(split / "final.dump")
     assert a.shape == b.shape
