@@ -208,8 +208,9 @@ def solve(n, strain_end=0.92, d_strain=0.01, verbose=True, slip=False, inset=0.0
             x_held[arrived] = trial[side_x[arrived]]
             continue
         u, strain = trial, target
-        if any(abs(strain - r_) < 1e-12 for r_ in pending):
-            fields[min(pending, key=lambda r_: abs(strain - r_))] = u.copy()
+        hit = min(pending, key=lambda r_: abs(strain - r_), default=None)
+        if hit is not None and abs(strain - hit) < 1e-12:
+            fields[hit] = u.copy()
         r = asm(residual, basis, u=basis.interpolate(u))
         # quarter model: the platen force on half the width; x2 for the whole platen
         force = -2.0 * float(r[top_y].sum() + r[side_y[held]].sum())

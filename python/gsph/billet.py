@@ -1,4 +1,5 @@
 """Rubber billet compression (paper §5.1): 2D plane strain between rigid sticking platens."""
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -401,14 +402,20 @@ run 10000000
 FE_FIELDS = Path(__file__).resolve().parents[2] / "examples" / "billet" / "fe_fields.npz"
 
 
+@functools.lru_cache(maxsize=4)
+def _fe_basis(n, h):
+    """The scalar P2 space of the quarter model (n x n squares of side h / n, as _model)."""
+    from skfem import Basis, ElementTriP2, MeshTri
+    grid = np.linspace(0.0, h, n + 1)
+    return Basis(MeshTri.init_tensor(grid, grid), ElementTriP2())
+
+
 def fe_positions(fields, X, k):
     """Where the finite elements put the material points X (N x >= 2, billet frame, centre at
     (L/2, L/2)) at strain fields["strains"][k]: the quarter model's P2 displacement (dofs of
     tools/fe_billet.py _model, x and y interleaved), mirrored into the other quarters."""
-    from skfem import Basis, ElementTriP2, MeshTri
     n, h = int(fields["n"]), float(fields["half"])
-    grid = np.linspace(0.0, h, n + 1)
-    basis = Basis(MeshTri.init_tensor(grid, grid), ElementTriP2())
+    basis = _fe_basis(n, h)
     rel = np.asarray(X, float)[:, :2] - h
     q = np.clip(np.abs(rel), 0.0, h)
     P = basis.probes(q.T)
@@ -417,8 +424,8 @@ def fe_positions(fields, X, k):
 
 
 def _field_frames(run_dir, whole):
-    """(target strain, frame, initial positions of the frame's particles) for the first
-    config.dump frame within 0.005 past each of FIELD_STRAINS; frames with fewer particles than
+    """(target strain, the frame's own strain, frame, initial positions of the frame's
+    particles) for the first config.dump frame within 0.005 past each of FIELD_STRAINS; frames with fewer particles than
     `whole` (MACHDYN deletes some) are left out: no one-to-one comparison."""
     from .plots import Run, read_data_positions, read_dump
     ids, X = read_data_positions(run_dir / "billet.data")
@@ -431,7 +438,7 @@ def _field_frames(run_dir, whole):
         if abs(tgt - e) > 0.005 or tgt in seen or len(fr["id"]) != whole:
             continue
         seen.add(tgt)
-        yield tgt, fr, np.array([pos[int(i)] for i in fr["id"]])
+        yield tgt, e, fr, np.array([pos[int(i)] for i in fr["id"]])
 
 
 def _distance_rows(rows, spacing):
@@ -449,7 +456,7 @@ def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
     fields = np.load(fields_path)
     fe_strains = np.asarray(fields["strains"])
     rows = []
-    for tgt, fr, X in _field_frames(run_dir, particles):
+    for tgt, _, fr, X in _field_frames(run_dir, particles):
         k = int(np.argmin(np.abs(fe_strains - tgt)))
         if abs(fe_strains[k] - tgt) > 1e-9:
             continue
@@ -468,9 +475,8 @@ def exact_position_error(run_dir, spacing, particles):
     if not (run_dir / "config.dump").exists():
         return []
     rows = []
-    for tgt, fr, X in _field_frames(run_dir, particles):
-        # the frame's own strain (within a step of tgt), not tgt
-        e = SPEED * float(fr["time"]) / L if fr["time"] is not None else tgt
+    for tgt, e, fr, X in _field_frames(run_dir, particles):
+        # at the frame's own strain (within a step of tgt), not tgt
         l_ = 1.0 - e
         a = _lateral_stretch(l_)
         rows.append((tgt, np.hypot(fr["x"] - (0.5 * L + a * (X[:, 0] - 0.5 * L)),

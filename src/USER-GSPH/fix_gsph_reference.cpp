@@ -458,7 +458,6 @@ void FixGSPHReference::build_atom(int i)
   if (buf_keep.size() < static_cast<size_t>(n)) buf_keep.resize(n);
   GSPH::prune_gradients(pass.dim, n, buf_cx.data(), buf_B.data(), buf_keep.data(), prune_tol,
                         store_shape ? buf_N.data() : nullptr);
-  pass.maxkept = MAX(pass.maxkept, n);
   store_partners(i, n);
 }
 
@@ -788,6 +787,7 @@ void FixGSPHReference::store_partners(int i, int n)
   }
   npartner[i] = np;
   pass.maxlocal = MAX(pass.maxlocal, np);
+  pass.maxkept = MAX(pass.maxkept, n);
 }
 
 /* ----------------------------------------------------------------------
