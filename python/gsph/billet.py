@@ -127,6 +127,30 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
             "eulerian-unstab", "nodal-unstab", "tlsph", "ulsph")
 
 
+def particles(n, arrangement="structured", platen="stick"):
+    """The billet's particles (n across, spacing L / n): positions, rows and the shift of the
+    rows. Sticking platens hold whole particles, so their rows stand on the platen planes:
+    n + 1 rows, shifted down by half a spacing (see write)."""
+    dx = L / n
+    ny, shift = (n + 1, 0.5 * dx) if platen == "stick" else (n, 0.0)
+    pts = lattice_2d(n, ny, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
+    pts[:, 1] -= shift
+    return pts, ny, shift
+
+
+def initial_spacing(pts, dx, arrangement):
+    """The health indicator's spacing: the initial nearest-neighbour distance (< dx when
+    perturbed)."""
+    s_nn = dx
+    if arrangement == "unstructured":
+        p2 = pts[:, :2]
+        for k in range(0, len(p2), 512):
+            d2 = ((p2[k:k + 512, None, :] - p2[None, :, :]) ** 2).sum(-1)
+            d2[d2 == 0.0] = np.inf
+            s_nn = min(s_nn, float(np.sqrt(d2.min())))
+    return s_nn
+
+
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
           stabilizer=STABILIZER, strain_end=STRAIN_END):
@@ -141,20 +165,11 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     # half a spacing inside its ends: 7.7 / 3.7 / 1.8 % too stiff (coarse / medium / fine,
     # tools/fe_billet.py inset_force_strain). Slip and symmetry planes keep the faces on the
     # planes, which is exact for the homogeneous frictionless solution.
-    ny, shift = (n + 1, 0.5 * dx) if platen == "stick" else (n, 0.0)
-    pts = lattice_2d(n, ny, dx, dx, perturb=0.25 if arrangement == "unstructured" else 0.0)
-    pts[:, 1] -= shift
+    pts, ny, shift = particles(n, arrangement, platen)
     wall_lo, wall_hi = 0.0 - shift, L + shift    # +0.0, not -0.0, without a shift
     vol = dx * dx
     R = support * dx
-    # health indicator spacing: the initial nearest-neighbour distance (< dx when perturbed)
-    s_nn = dx
-    if arrangement == "unstructured":
-        p2 = pts[:, :2]
-        for k in range(0, len(p2), 512):
-            d2 = ((p2[k:k + 512, None, :] - p2[None, :, :]) ** 2).sum(-1)
-            d2[d2 == 0.0] = np.inf
-            s_nn = min(s_nn, float(np.sqrt(d2.min())))
+    s_nn = initial_spacing(pts, dx, arrangement)
     box = [(-1.5 * L, 2.5 * L), (-0.5 * L, 1.5 * L), (-0.5, 0.5)]
     ylo, yhi = pts[:, 1].min(), pts[:, 1].max()
     gap0 = L
@@ -463,6 +478,39 @@ def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
         xfe = fe_positions(fields, X, k)
         rows.append((tgt, np.hypot(fr["x"] - xfe[:, 0], fr["y"] - xfe[:, 1])))
     return _distance_rows(rows, spacing)
+
+
+def fe_clumping(resolution="coarse", arrangement="structured", fields_path=FE_FIELDS):
+    """The clumping indicator applied to the finite elements with contact: the particles'
+    material points moved where the finite elements put them, each with the finite elements'
+    own deformation gradient there (central differences of fe_positions). [[strain, least
+    ratio, X, Y], ...] at every field strain: the least nearest-neighbour distance over
+    sigma_min(F) x the initial spacing (the run trips below NN_TRIP), and where it is. What a
+    run whose particles followed the converged solution exactly would show."""
+    from scipy.spatial import cKDTree
+    n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
+    dx = L / n
+    pts, _, _ = particles(n, arrangement, "stick")
+    X = pts[:, :2]
+    s_nn = initial_spacing(pts, dx, arrangement)
+    fields = np.load(fields_path)
+    h = 1e-6 * L
+    rows = []
+    for k, e in enumerate(np.asarray(fields["strains"])):
+        x = fe_positions(fields, X, k)
+        F = np.empty((len(X), 2, 2))
+        for c in range(2):
+            step = np.zeros(2)
+            step[c] = h
+            hi, lo = np.clip(X + step, 0.0, L), np.clip(X - step, 0.0, L)
+            F[:, :, c] = ((fe_positions(fields, hi, k) - fe_positions(fields, lo, k))
+                          / (hi - lo)[:, c:c + 1])
+        smin = np.linalg.svd(F, compute_uv=False)[:, -1]
+        nn = cKDTree(x).query(x, 2)[0][:, 1]
+        r = nn / (smin * s_nn)
+        i = int(np.argmin(r))
+        rows.append([float(e), float(r[i]), float(X[i, 0]), float(X[i, 1])])
+    return rows
 
 
 def exact_position_error(run_dir, spacing, particles):

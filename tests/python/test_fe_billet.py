@@ -93,3 +93,16 @@ def test_fe_fields_file_holds_the_contact_solution_at_the_field_strains():
         assert np.abs(p[:, 0] - xs).max() < 1e-12
         c = fe_positions(f, np.array([[0.5 * L, 0.5 * L]]), k)
         assert np.abs(c - 0.5 * L).max() < 1e-12
+
+
+@pytest.mark.parametrize("resolution", ["coarse", "medium"])
+def test_fe_solution_does_not_trip_the_clumping_indicator(resolution):
+    """The particles' material points moved as the finite elements with contact move them, each
+    with the finite elements' own F: the clumping indicator stays above its threshold at every
+    field strain up to 0.8 (least 0.67 coarse, 0.83 medium, at the midplane near the free
+    sides), so a run that trips it before 0.8 has left the converged solution."""
+    from gsph.billet import FIELD_STRAINS, NN_TRIP, fe_clumping
+    rows = fe_clumping(resolution)
+    assert [r[0] for r in rows] == pytest.approx(list(FIELD_STRAINS))
+    assert min(r[1] for r in rows) > NN_TRIP
+    assert rows[0][1] > 0.9    # nearly the lattice's own spacing at 0.1
