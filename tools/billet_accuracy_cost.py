@@ -26,7 +26,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from gsph.billet import L  # noqa: E402
+from gsph.billet import L, force_ratio  # noqa: E402
 
 METHODS = [  # (label, CLI arguments)
     ("GSPH updated+SCNI (default)", ["--variant", "updated"]),
@@ -54,12 +54,8 @@ def row(label, resolution, d, fe):
     def pos(e):
         return f"{100.0 * pe[e] * dx / L:.2f}" if e in pe else "–"
 
-    fs = np.array(s["force_strain"])
-    m = (fs[:, 0] >= FORCE_BAND[0]) & (fs[:, 0] <= FORCE_BAND[1])
-    force = "–"
-    if m.sum() >= 5:
-        ratio = fs[m, 1] / np.interp(fs[m, 0], fe[:, 0], fe[:, 1])
-        force = f"{100.0 * (ratio.mean() - 1.0):+.1f}"
+    ratio, rows = force_ratio(s["force_strain"], fe, *FORCE_BAND)
+    force = f"{100.0 * (ratio - 1.0):+.1f}" if rows >= 5 else "–"
     reached = s["max_stable_strain"] >= STRAIN_END - 0.01
     return (f"| {label} | {resolution} | {s['particles']} | {s['steps']} | {s['loop_s']:.1f} | "
             f"{s['particle_steps_per_s']:.3g} | {pos(0.3)} | {pos(0.5)} | {force} | "

@@ -1,6 +1,6 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
-[--strain-end E] [--np N] --out DIR"""
+[--strain-end E] [--cfl C] [--reset-every N] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -27,10 +27,9 @@ def run(args):
         kw["stabilizer"] = args.stabilizer
     if args.spacing is not None:
         kw["spacing"] = args.spacing
-    if args.strain_end is not None:
-        if args.scene != "billet":
-            raise SystemExit("--strain-end is a billet option")
-        kw["strain_end"] = args.strain_end
+    for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every")):
+        if getattr(args, opt) is not None:
+            kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
     res = run_script(out / script, out, np=args.np)
     names, table = read_table(out / "table.txt")
@@ -41,7 +40,8 @@ def run(args):
     summary = {"scene": args.scene, "variant": args.variant, "resolution": args.resolution,
                "np": args.np, "stabilize": stabilize_used(args, kw, scene),
                "stabilizer": stabilizer_used(args, kw, scene),
-               "surface_spacing": surface_spacing_used(args, kw), **info, "steps": steps, "wall_s": res.wall_s, "loop_s": loop_s,
+               "surface_spacing": surface_spacing_used(args, kw), **info, "steps": steps,
+               "wall_s": res.wall_s, "loop_s": loop_s,
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
@@ -126,6 +126,11 @@ def main(argv=None):
     r.add_argument("--strain-end", type=float, default=None,
                    help="billet: stop at this average strain (default 0.92; summary 'stable' "
                    "then stays false below 0.9)")
+    r.add_argument("--cfl", type=float, default=None,
+                   help="billet: fix gsph/integrate cfl of the GSPH runs (default 0.3; the "
+                   "symmetric model keeps its fixed step)")
+    r.add_argument("--reset-every", type=int, default=None,
+                   help="billet: fix gsph/reference every N of the GSPH runs (default 100)")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)
@@ -136,6 +141,20 @@ def main(argv=None):
         if args.variant in ("tlsph", "ulsph") and args.platen not in (None, "stick"):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
+        billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
+                       "--reset-every": args.reset_every}
+        for opt, val in billet_only.items():
+            if val is not None and args.scene != "billet":
+                p.error(f"{opt} is a billet option, not for {args.scene}")
+        if args.variant in ("tlsph", "ulsph") and (args.cfl is not None
+                                                   or args.reset_every is not None):
+            p.error(f"--cfl and --reset-every set the GSPH runs, not {args.variant}")
+        if args.cfl is not None and not args.cfl > 0.0:
+            p.error(f"--cfl must be > 0, got {args.cfl}")
+        if args.cfl is not None and args.platen == "symmetric":
+            p.error("--cfl: the symmetric model runs with a fixed step (SYM_DT_FACTOR)")
+        if args.reset_every is not None and args.reset_every < 0:
+            p.error(f"--reset-every must be >= 0 (0 = never), got {args.reset_every}")
         if args.stabilizer and not hasattr(scene, "STABILIZERS"):
             p.error(f"--stabilizer is a billet option, not for {args.scene}")
         if args.spacing is not None and args.variant in ("tlsph", "ulsph"):

@@ -262,13 +262,16 @@ run 10000000
         script = script.replace("dump cfg all", "dump cfg billet").replace("dump last all",
                                                                            "dump last billet")
     (workdir / "in.billet").write_text(script)
-    nsim = int(pts.shape[0]) * (2 if platen == "symmetric" and variant not in ("tlsph", "ulsph")
-                                else 1)
+    gsph = variant not in ("tlsph", "ulsph")
+    nsim = int(pts.shape[0]) * (2 if platen == "symmetric" and gsph else 1)
     return {"particles": nsim, "particles_per_billet": int(pts.shape[0]),
             "strain_end": strain_end,
             "arrangement": arrangement, "platen": platen,
             "spacing": dx,
-            "support_radius": R}
+            "support_radius": R,
+            # the GSPH runs' step factor (the symmetric model has a fixed step) and reset interval
+            "cfl": cfl if gsph and platen != "symmetric" else None,
+            "reset_every": every if gsph else None}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -478,6 +481,19 @@ def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
         xfe = fe_positions(fields, X, k)
         rows.append((tgt, np.hypot(fr["x"] - xfe[:, 0], fr["y"] - xfe[:, 1])))
     return _distance_rows(rows, spacing)
+
+
+def force_ratio(force_strain, ref, lo, hi):
+    """Mean over lo <= strain <= hi of the rows' force ([strain, force], e.g. the summary's
+    force_strain) divided by the reference force (rows [strain, force], interpolated) at the
+    same strain, and how many rows it took; (nan, 0) without any."""
+    fs, ref = np.asarray(force_strain, float), np.asarray(ref, float)
+    if fs.size == 0:
+        return float("nan"), 0
+    m = (fs[:, 0] >= lo) & (fs[:, 0] <= hi)
+    if not m.any():
+        return float("nan"), 0
+    return float(np.mean(fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1]))), int(m.sum())
 
 
 def fe_clumping(resolution="coarse", arrangement="structured", fields_path=FE_FIELDS):

@@ -11,8 +11,8 @@ import pytest
 from conftest import ROOT, mpirun_env
 
 sys.path.insert(0, str(ROOT / "python"))
-from gsph.billet import (E, NU, L, homogeneous_force, surface_instability_strain,  # noqa: E402
-                         surface_mode_determinant)
+from gsph.billet import (E, NU, L, force_ratio, homogeneous_force,  # noqa: E402
+                         surface_instability_strain, surface_mode_determinant)
 from gsph.plots import read_table  # noqa: E402
 
 
@@ -123,15 +123,14 @@ def medium_stick(tmp_path_factory):
 def _mean_ratios(out, ref, lo, hi, min_rows=20):
     """Mean over lo <= strain <= hi of the wall reaction and of the force from the stresses
     (fvir, -sum sigma_yy V / gap), each divided by the reference force at the same strain."""
-    fs = np.array(json.loads((out / "summary.json").read_text())["force_strain"])
-    m = (fs[:, 0] >= lo) & (fs[:, 0] <= hi)
-    assert m.sum() >= min_rows
-    wall = fs[m, 1] / np.interp(fs[m, 0], ref[:, 0], ref[:, 1])
+    fs = json.loads((out / "summary.json").read_text())["force_strain"]
+    wall, rows = force_ratio(fs, ref, lo, hi)
+    assert rows >= min_rows
     col = read_table(out / "table.txt")
     strain, fvir = col["strain"], col["fvir"]
     m = (strain >= lo) & (strain <= hi)
     stress = fvir[m] / np.interp(strain[m], ref[:, 0], ref[:, 1])
-    return wall.mean(), stress.mean()
+    return wall, stress.mean()
 
 
 def test_sticking_billet_force_against_finite_elements(medium_stick):
@@ -204,6 +203,26 @@ def test_strain_end_stops_the_run_there(tmp_path):
     assert [round(e, 2) for e, *_ in s["fe_position_error"]] == [0.1]
 
 
+def test_cfl_and_reset_every_reach_the_run(tmp_path):
+    """--cfl C and --reset-every N set the GSPH billet's fix gsph/integrate cfl and fix
+    gsph/reference every: the run takes 1.5x the steps to the same strain at CFL 0.2 as at the
+    default 0.3, its input resets every N steps, and the summary records both; they are
+    refused for the Taylor bar and for MACHDYN runs."""
+    pytest.importorskip("lammps")
+    base = run_billet(tmp_path / "a", "--strain-end", "0.05")
+    s = run_billet(tmp_path / "b", "--strain-end", "0.05", "--cfl", "0.2", "--reset-every", "40")
+    assert (base["cfl"], base["reset_every"]) == (0.3, 100)
+    assert (s["cfl"], s["reset_every"]) == (0.2, 40)
+    assert s["steps"] == pytest.approx(1.5 * base["steps"], rel=0.05)
+    text = (tmp_path / "b" / "in.billet").read_text()
+    assert "gsph/integrate cfl 0.2" in text and " every 40 " in text
+    for args in (["taylor-bar", "--cfl", "0.2"], ["billet", "--variant", "tlsph",
+                                                  "--reset-every", "50"]):
+        r = subprocess.run([sys.executable, "-m", "gsph", "run", *args, "--out",
+                            str(tmp_path / "x")], cwd=ROOT, capture_output=True, text=True)
+        assert r.returncode != 0 and "--" in r.stderr, r.stderr
+
+
 def test_spacing_zero_clips_interior_cells(tmp_path):
     """fix gsph/reference spacing 0 (the surface-cell test from F_acc alone, the earlier
     default) on the coarse billet: distorted interior cells reach the bound from strain 0.3 on
@@ -253,3 +272,13 @@ def test_machdyn_billet_variants_run(tmp_path, variant, reach):
                 "max_stable_strain", "unstable_at", "force_strain"):
         assert key in s, key
     assert s["max_stable_strain"] > reach
+
+
+def test_force_ratio_averages_over_the_band():
+    """gsph.billet.force_ratio: the mean of force / reference over the band's rows (the
+    reference interpolated at each row's strain), with the rows it took."""
+    ref = [[0.0, 1.0], [1.0, 3.0]]
+    rows = [[0.1, 1.2], [0.5, 4.0], [0.6, 2.2], [0.9, 9.0]]
+    r, n = force_ratio(rows, ref, 0.4, 0.7)
+    assert n == 2 and r == pytest.approx(0.5 * (4.0 / 2.0 + 2.2 / 2.2))
+    assert force_ratio(rows, ref, 0.95, 1.0)[1] == 0
