@@ -279,7 +279,7 @@ run 10000000
 
 DUMP_STRAINS = (0.25, 0.5, 0.9)
 # frames for the comparison of particle positions with the finite elements (fe_position_error)
-FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85)
 SHOT_STRAINS = tuple(sorted(set(DUMP_STRAINS) | set(FIELD_STRAINS)))
 
 

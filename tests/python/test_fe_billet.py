@@ -99,8 +99,8 @@ def test_fe_fields_file_holds_the_contact_solution_at_the_field_strains():
 def test_fe_solution_does_not_trip_the_clumping_indicator(resolution):
     """The particles' material points moved as the finite elements with contact move them, each
     with the finite elements' own F: the clumping indicator stays above its threshold at every
-    field strain up to 0.8 (least 0.67 coarse, 0.83 medium, at the midplane near the free
-    sides), so a run that trips it before 0.8 has left the converged solution."""
+    field strain up to 0.85 (least 0.62 coarse, 0.73 medium, at the midplane near the free
+    sides), so a run that trips it before 0.85 has left the converged solution."""
     from gsph.billet import FIELD_STRAINS, NN_TRIP, fe_clumping
     rows = fe_clumping(resolution)
     assert [r[0] for r in rows] == pytest.approx(list(FIELD_STRAINS))
