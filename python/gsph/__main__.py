@@ -153,6 +153,9 @@ def main(argv=None):
             p.error(f"--cfl must be > 0, got {args.cfl}")
         if args.cfl is not None and args.platen == "symmetric":
             p.error("--cfl: the symmetric model runs with a fixed step (SYM_DT_FACTOR)")
+        if args.reset_every is not None and args.variant.split("-")[0] in ("total", "eulerian"):
+            p.error(f"--reset-every sets the updated kernel; {args.variant} does not reset "
+                    "every N steps")
         if args.reset_every is not None and args.reset_every < 0:
             p.error(f"--reset-every must be >= 0 (0 = never), got {args.reset_every}")
         if args.stabilizer and not hasattr(scene, "STABILIZERS"):

@@ -269,9 +269,11 @@ run 10000000
             "arrangement": arrangement, "platen": platen,
             "spacing": dx,
             "support_radius": R,
-            # the GSPH runs' step factor (the symmetric model has a fixed step) and reset interval
+            # the GSPH runs' step factor (the symmetric model has a fixed step) and the updated
+            # kernel's reset interval (total Lagrangian never resets, Eulerian every step)
             "cfl": cfl if gsph and platen != "symmetric" else None,
-            "reset_every": every if gsph else None}
+            "reset_every": every if gsph and variant.split("-")[0] in ("updated", "nodal")
+            else None}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -207,7 +207,8 @@ def test_cfl_and_reset_every_reach_the_run(tmp_path):
     """--cfl C and --reset-every N set the GSPH billet's fix gsph/integrate cfl and fix
     gsph/reference every: the run takes 1.5x the steps to the same strain at CFL 0.2 as at the
     default 0.3, its input resets every N steps, and the summary records both; they are
-    refused for the Taylor bar and for MACHDYN runs."""
+    refused for the Taylor bar and MACHDYN runs, --reset-every for kernels that do not reset
+    every N steps."""
     pytest.importorskip("lammps")
     base = run_billet(tmp_path / "a", "--strain-end", "0.05")
     s = run_billet(tmp_path / "b", "--strain-end", "0.05", "--cfl", "0.2", "--reset-every", "40")
@@ -217,7 +218,8 @@ def test_cfl_and_reset_every_reach_the_run(tmp_path):
     text = (tmp_path / "b" / "in.billet").read_text()
     assert "gsph/integrate cfl 0.2" in text and " every 40 " in text
     for args in (["taylor-bar", "--cfl", "0.2"], ["billet", "--variant", "tlsph",
-                                                  "--reset-every", "50"]):
+                                                  "--reset-every", "50"],
+                 ["billet", "--variant", "total", "--reset-every", "50"]):
         r = subprocess.run([sys.executable, "-m", "gsph", "run", *args, "--out",
                             str(tmp_path / "x")], cwd=ROOT, capture_output=True, text=True)
         assert r.returncode != 0 and "--" in r.stderr, r.stderr
