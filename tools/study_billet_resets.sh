@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Sticking billet: strain at which the indicator trips against the step factor (--cfl) and the
+# reference reset interval (--reset-every), medium resolution unless the name says otherwise
+# (c- coarse, f- fine, u unstructured). Two runs at a time, about 12 min on 2 cores.
+# Usage: tools/study_billet_resets.sh [OUTDIR]   (default results/billet-resets)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/.venv/gsph-env.sh"
+PY="$ROOT/.venv/bin/python"
+OUT="${1:-$ROOT/results/billet-resets}"
+mkdir -p "$OUT"
+run() {
+  local name=$1
+  shift
+  [[ -f $OUT/$name/summary.json ]] && return 0
+  (cd "$ROOT" && "$PY" -m gsph run billet "$@" --out "$OUT/$name" > "$OUT/$name.txt" 2>&1)
+}
+run m-default --resolution medium & run m-cfl0.15 --resolution medium --cfl 0.15; wait
+run m-cfl0.1 --resolution medium --cfl 0.1 &
+run m-cfl0.1-e300 --resolution medium --cfl 0.1 --reset-every 300; wait
+run m-e300 --resolution medium --reset-every 300 &
+run m-e1000 --resolution medium --reset-every 1000; wait
+run m-e3000 --resolution medium --reset-every 3000 &
+run c-e1000 --resolution coarse --reset-every 1000; wait
+run mu-e1000 --resolution medium --arrangement unstructured --reset-every 1000 &
+run f-e1000 --resolution fine --reset-every 1000; wait
+run fu-e1000 --resolution fine --arrangement unstructured --reset-every 1000
+{
+  echo "| run | resolution | arrangement | cfl | reset every | trip | steps |"
+  echo "|---|---|---|---|---|---|---|"
+  for s in "$OUT"/*/summary.json; do
+    "$PY" - "$s" <<'PYEOF'
+import json, sys
+from pathlib import Path
+s = json.loads(Path(sys.argv[1]).read_text())
+trip = f"{s['unstable_at']:.3f}" if s["unstable_at"] is not None else "none"
+print(f"| {Path(sys.argv[1]).parent.name} | {s['resolution']} | {s['arrangement']} | {s['cfl']} "
+      f"| {s['reset_every']} | {trip} | {s['steps']} |")
+PYEOF
+  done
+} > "$OUT/table.md"
+cat "$OUT/table.md"
