@@ -106,3 +106,26 @@ def test_fe_solution_does_not_trip_the_clumping_indicator(resolution):
     assert [r[0] for r in rows] == pytest.approx(list(FIELD_STRAINS))
     assert min(r[1] for r in rows) > NN_TRIP
     assert rows[0][1] > 0.9    # nearly the lattice's own spacing at 0.1
+
+
+def test_fe_clumping_is_one_for_a_homogeneous_field(tmp_path):
+    """gsph.billet.fe_clumping on the exact homogeneous field u = ((a - 1) x, (l - 1) y) (the
+    quarter model's dofs, as above): every material point moves by F = diag(a, l), so the
+    nearest neighbour of the lattice is sigma_min(F) x the spacing apart and the least ratio
+    is 1 at every strain, for any a and l (here one stretch and one compression)."""
+    import numpy as np
+    from gsph.billet import L, fe_clumping
+    n = 4
+    basis = fe_billet._model(n)["basis"]
+    us = []
+    for a, l_ in ((1.3, 0.6), (0.9, 1.2)):
+        u = np.zeros(basis.N)
+        u[0::2] = (a - 1.0) * basis.doflocs[0, 0::2]
+        u[1::2] = (l_ - 1.0) * basis.doflocs[1, 1::2]
+        us.append(u)
+    path = tmp_path / "fields.npz"
+    np.savez(path, n=n, half=0.5 * L, strains=np.array([0.4, 0.5]), u=np.array(us))
+    rows = fe_clumping("coarse", fields_path=path)
+    assert [r[0] for r in rows] == [0.4, 0.5]
+    for r in rows:
+        assert r[1] == pytest.approx(1.0, abs=1e-6)
