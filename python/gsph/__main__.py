@@ -153,7 +153,8 @@ def main(argv=None):
             p.error(f"--cfl must be > 0, got {args.cfl}")
         if args.cfl is not None and args.platen == "symmetric":
             p.error("--cfl: the symmetric model runs with a fixed step (SYM_DT_FACTOR)")
-        if args.reset_every is not None and args.variant.split("-")[0] in ("total", "eulerian"):
+        if (args.reset_every is not None and args.variant not in ("tlsph", "ulsph")
+                and billet.kernel_of(args.variant) != "updated"):
             p.error(f"--reset-every sets the updated kernel; {args.variant} does not reset "
                     "every N steps")
         if args.reset_every is not None and args.reset_every < 0:

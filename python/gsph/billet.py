@@ -127,6 +127,18 @@ VARIANTS = ("updated", "total", "eulerian", "nodal", "updated-unstab", "total-un
             "eulerian-unstab", "nodal-unstab", "tlsph", "ulsph")
 
 
+def kernel_of(variant):
+    """fix gsph/reference kernel of a GSPH billet variant: total, eulerian or updated (nodal
+    integration too); only the updated kernel resets every N steps."""
+    return {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""),
+                                                          "updated")
+
+
+def _across(resolution):
+    """particles across the billet: a RESOLUTIONS name or a number"""
+    return RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
+
+
 def particles(n, arrangement="structured", platen="stick"):
     """The billet's particles (n across, spacing L / n): positions, rows and the shift of the
     rows. Sticking platens hold whole particles, so their rows stand on the platen planes:
@@ -156,7 +168,7 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
           stabilizer=STABILIZER, strain_end=STRAIN_END):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
-    n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
+    n = _across(resolution)
     dx = L / n
     # Sticking platens hold whole particles, so the no-slip condition acts at the centres of
     # the rows they hold: those rows stand on the platen planes y = 0 and y = L (n + 1 rows,
@@ -216,7 +228,7 @@ compute svs all reduce sum v_sv
 variable fvir equal -c_svs/(f_top[4]-f_bot[4])"""
             fcol = "$(f_top[2])"
             integ_cmd = f"fix int all gsph/integrate cfl {cfl}"
-        kernel = {"total": "total", "eulerian": "eulerian"}.get(variant.replace("-unstab", ""), "updated")
+        kernel = kernel_of(variant)
         # "-unstab": the paper's method alone; otherwise the MLS null-space stabilization
         unstab = variant.endswith("-unstab")
         st = STABILIZERS[stabilizer]
@@ -272,8 +284,7 @@ run 10000000
             # the GSPH runs' step factor (the symmetric model has a fixed step) and the updated
             # kernel's reset interval (total Lagrangian never resets, Eulerian every step)
             "cfl": cfl if gsph and platen != "symmetric" else None,
-            "reset_every": every if gsph and variant.split("-")[0] in ("updated", "nodal")
-            else None}
+            "reset_every": every if gsph and kernel_of(variant) == "updated" else None}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -506,7 +517,7 @@ def fe_clumping(resolution="coarse", arrangement="structured", fields_path=FE_FI
     sigma_min(F) x the initial spacing (the run trips below NN_TRIP), and where it is. What a
     run whose particles followed the converged solution exactly would show."""
     from scipy.spatial import cKDTree
-    n = RESOLUTIONS[resolution] if resolution in RESOLUTIONS else int(resolution)
+    n = _across(resolution)
     dx = L / n
     pts, _, _ = particles(n, arrangement, "stick")
     X = pts[:, :2]
