@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Sticking billet: strain at which the indicator trips against the step factor (--cfl) and the
-# reference reset interval (--reset-every), medium resolution unless the name says otherwise
-# (c- coarse, f- fine, u unstructured). Two runs at a time, about 12 min on 2 cores.
+# Sticking billet: strain at which the indicator trips against the step factor (--cfl), the
+# reference reset interval (--reset-every) and the loading rate (--platen-speed, with the reset
+# interval scaled so that the rebuilds per unit strain stay the default's), medium resolution
+# unless the name says otherwise (c- coarse, f- fine, u unstructured). Two runs at a time,
+# about 15 min on 2 cores.
 # Usage: tools/study_billet_resets.sh [OUTDIR]   (default results/billet-resets)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,10 +26,14 @@ run m-e3000 --resolution medium --reset-every 3000 &
 run c-e1000 --resolution coarse --reset-every 1000; wait
 run mu-e1000 --resolution medium --arrangement unstructured --reset-every 1000 &
 run f-e1000 --resolution fine --reset-every 1000; wait
-run fu-e1000 --resolution fine --arrangement unstructured --reset-every 1000
+run fu-e1000 --resolution fine --arrangement unstructured --reset-every 1000 &
+run m-v0.5-e200 --resolution medium --platen-speed 0.025 --reset-every 200; wait
+run c-default --resolution coarse &
+run c-v0.5-e200 --resolution coarse --platen-speed 0.025 --reset-every 200; wait
+run c-v0.25-e400 --resolution coarse --platen-speed 0.0125 --reset-every 400
 {
-  echo "| run | resolution | arrangement | cfl | reset every | trip | steps |"
-  echo "|---|---|---|---|---|---|---|"
+  echo "| run | resolution | arrangement | cfl | reset every | platen speed | trip | steps |"
+  echo "|---|---|---|---|---|---|---|---|"
   for s in "$OUT"/*/summary.json; do
     "$PY" - "$s" <<'PYEOF'
 import json, sys
@@ -35,7 +41,7 @@ from pathlib import Path
 s = json.loads(Path(sys.argv[1]).read_text())
 trip = f"{s['unstable_at']:.3f}" if s["unstable_at"] is not None else "none"
 print(f"| {Path(sys.argv[1]).parent.name} | {s['resolution']} | {s['arrangement']} | {s['cfl']} "
-      f"| {s['reset_every']} | {trip} | {s['steps']} |")
+      f"| {s['reset_every']} | {s['platen_speed']} | {trip} | {s['steps']} |")
 PYEOF
   done
 } > "$OUT/table.md"

@@ -1,6 +1,6 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
-[--strain-end E] [--cfl C] [--reset-every N] [--np N] --out DIR"""
+[--strain-end E] [--cfl C] [--reset-every N] [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -27,7 +27,8 @@ def run(args):
         kw["stabilizer"] = args.stabilizer
     if args.spacing is not None:
         kw["spacing"] = args.spacing
-    for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every")):
+    for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
+                     ("platen_speed", "speed")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -47,10 +48,10 @@ def run(args):
     summary.update(scene.summarize(names, table))
     if scene is billet and info.get("platen") == "stick":
         summary["fe_position_error"] = billet.fe_position_error(
-            out, info["spacing"], info["particles_per_billet"])
+            out, info["spacing"], info["particles_per_billet"], speed=info["platen_speed"])
     if scene is billet and info.get("platen") == "symmetric":
         summary["exact_position_error"] = billet.exact_position_error(
-            out, info["spacing"], info["particles_per_billet"])
+            out, info["spacing"], info["particles_per_billet"], speed=info["platen_speed"])
     if res.error:
         summary["stable"] = False
         # a run stopped by an error (e.g. an inverted particle) became unphysical right there
@@ -131,6 +132,9 @@ def main(argv=None):
                    "symmetric model keeps its fixed step)")
     r.add_argument("--reset-every", type=int, default=None,
                    help="billet: fix gsph/reference every N of the GSPH runs (default 100)")
+    r.add_argument("--platen-speed", type=float, default=None,
+                   help=f"billet: closing speed of the platens together (default "
+                   f"{billet.SPEED}; the strain rate is V / {billet.L})")
     r.add_argument("--np", type=int, default=1)
     r.add_argument("--out", required=True)
     args = p.parse_args(argv)
@@ -142,13 +146,15 @@ def main(argv=None):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
-                       "--reset-every": args.reset_every}
+                       "--reset-every": args.reset_every, "--platen-speed": args.platen_speed}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
         if args.variant in ("tlsph", "ulsph") and (args.cfl is not None
                                                    or args.reset_every is not None):
             p.error(f"--cfl and --reset-every set the GSPH runs, not {args.variant}")
+        if args.platen_speed is not None and not args.platen_speed > 0.0:
+            p.error(f"--platen-speed must be > 0, got {args.platen_speed}")
         if args.cfl is not None and not args.cfl > 0.0:
             p.error(f"--cfl must be > 0, got {args.cfl}")
         if args.cfl is not None and args.platen == "symmetric":

@@ -165,7 +165,7 @@ def initial_spacing(pts, dx, arrangement):
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
-          stabilizer=STABILIZER, strain_end=STRAIN_END):
+          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -185,10 +185,12 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     box = [(-1.5 * L, 2.5 * L), (-0.5 * L, 1.5 * L), (-0.5, 0.5)]
     ylo, yhi = pts[:, 1].min(), pts[:, 1].max()
     gap0 = L
-    v = 0.5 * SPEED
+    if not speed > 0.0:
+        raise ValueError(f"billet: the platens' closing speed must be > 0, not {speed}")
+    v = 0.5 * speed
     common = f"""
 variable t equal time
-variable strain equal {SPEED}*time/{gap0}
+variable strain equal {speed:.12g}*time/{gap0}
 variable nn equal c_h[1]
 variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
 """
@@ -197,7 +199,7 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
         if platen != "stick":
             raise ValueError(f"billet variant {variant}: MACHDYN runs have sticking platens only "
                              f"(--platen stick), not {platen}")
-        script = _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn, strain_end)
+        script = _machdyn_script(workdir, variant, pts, dx, vol, box, speed, s_nn, strain_end)
     else:
         if symmetric:
             # frictionless platens by symmetry: the billet and its mirror image in a box
@@ -209,7 +211,7 @@ variable bad equal (c_h[5]<{NN_TRIP})||(c_h[2]<=0)||(c_h[4]>0)
             write_gsph_data(workdir / "billet.data", allp, vol, RHO * vol, R, box, types=types)
             cut = 10.0    # ghost cutoff / partner search: supports grow with the lateral stretch
             walls = f"""group billet type 1
-fix def all deform 1 y vel {-2.0 * SPEED:.9g} remap none
+fix def all deform 1 y vel {-2.0 * speed:.9g} remap none
 # platen force per unit thickness from the virial: F = -P_yy * Lx (positive in compression)
 compute pv all pressure NULL virial
 variable force equal c_pv[2]*lx"""
@@ -265,7 +267,7 @@ fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {strain_end} error continue
 compute pJ all property/atom J
-{dump_commands("c_pJ")}
+{dump_commands("c_pJ", speed=speed)}
 thermo 500
 thermo_style custom step time ke pe v_strain {"v_force" if symmetric else "f_top[2]"} c_h[1] c_h[2]
 run 10000000
@@ -284,7 +286,8 @@ run 10000000
             # the GSPH runs' step factor (the symmetric model has a fixed step) and the updated
             # kernel's reset interval (total Lagrangian never resets, Eulerian every step)
             "cfl": cfl if gsph and platen != "symmetric" else None,
-            "reset_every": every if gsph and kernel_of(variant) == "updated" else None}
+            "reset_every": every if gsph and kernel_of(variant) == "updated" else None,
+            "platen_speed": speed}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -296,14 +299,14 @@ FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85)
 SHOT_STRAINS = tuple(sorted(set(DUMP_STRAINS) | set(FIELD_STRAINS)))
 
 
-def dump_commands(jcol, tnow="time", last_every=50):
+def dump_commands(jcol, tnow="time", last_every=50, speed=SPEED):
     """config.dump: one frame on the first step at or past each average strain of SHOT_STRAINS
     (DUMP_STRAINS for the pictures and FIELD_STRAINS; see _shot_commands). last.<step>.dump:
     the latest state every `last_every` steps (kept: one file), i.e. where a run stopped.
     Columns: id x y z J. The TIME item is wrong for MACHDYN runs (see _machdyn_script): map
     their TIMESTEP through the table's step column."""
     fmt = "format float %.7g"
-    return f"""{shot_commands([e * L / SPEED for e in SHOT_STRAINS], tnow)}
+    return f"""{shot_commands([e * L / speed for e in SHOT_STRAINS], tnow)}
 dump cfg all custom 1 config.dump id x y z {jcol}
 dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
 dump last all custom {last_every} last.*.dump id x y z {jcol}
@@ -338,9 +341,10 @@ def _nn_affine_commands(dx, smin):
     return "\n".join(lines)
 
 
-def _machdyn_script(workdir, variant, pts, dx, vol, box, v, s_nn, strain_end=STRAIN_END):
+def _machdyn_script(workdir, variant, pts, dx, vol, box, speed, s_nn, strain_end=STRAIN_END):
     import os
     h = SMD_SUPPORT * dx                  # kernel support h = r_i + r_j
+    v = 0.5 * speed                       # each platen's speed
     # GSPH_MACHDYN_HALT=hard: stop only on the hard indicators (det F out of range, particle
     # escape, non-finite), as anchors.md measured MACHDYN; the table still has nnaff
     clump = "" if os.environ.get("GSPH_MACHDYN_HALT", "") == "hard" else f"(v_nnaff<{NN_TRIP})||"
@@ -393,7 +397,7 @@ read_data billet.data
 fix dtfix all smd/adjust_dt 0.1
 # MACHDYN changes dt without update->update_time(): thermo 'time' is wrong, f_dtfix is the time
 variable t equal f_dtfix
-variable strain equal {SPEED}*f_dtfix/{L}
+variable strain equal {speed:.12g}*f_dtfix/{L}
 # rigid platens: planes through the face rows' centres, moving at +-{v}; any particle at or
 # beyond a plane is held by it (sticking: vx = 0)
 variable yb equal {ylo + 0.01 * dx:.9g}+{v}*f_dtfix
@@ -420,7 +424,7 @@ variable bad equal {clump}(v_Jmin<=0)||(v_nbad>0)
 fix out all print 50 "${{t}} ${{strain}} ${{force}} $(c_h[1]) ${{Jmin}} ${{Jmax}} ${{nbad}} ${{nnaff}} $(c_nd) $(c_ne) $(ke) $(step)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff ndel nesc ke step"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {strain_end} error continue
-{dump_commands("v_J", tnow="f_dtfix")}
+{dump_commands("v_J", tnow="f_dtfix", speed=speed)}
 thermo 500
 thermo_style custom step f_dtfix dt ke v_strain v_force c_h[1]
 run 10000000
@@ -454,17 +458,18 @@ def fe_positions(fields, X, k):
     return h + np.sign(rel) * (q + np.stack([P @ u[0::2], P @ u[1::2]], axis=1))
 
 
-def _field_frames(run_dir, whole):
+def _field_frames(run_dir, whole, speed=SPEED):
     """(target strain, the frame's own strain, frame, initial positions of the frame's
     particles) for the first config.dump frame within 0.005 past each of FIELD_STRAINS; frames with fewer particles than
-    `whole` (MACHDYN deletes some) are left out: no one-to-one comparison."""
+    `whole` (MACHDYN deletes some) are left out: no one-to-one comparison. speed: the run's
+    platen closing speed (summary key platen_speed)."""
     from .plots import Run, read_data_positions, read_dump
     ids, X = read_data_positions(run_dir / "billet.data")
     pos = dict(zip(ids.tolist(), X))
     run = Run(run_dir)
     seen = set()
     for fr in read_dump(run_dir / "config.dump"):
-        e = SPEED * run.frame_time(fr) / L
+        e = speed * run.frame_time(fr) / L
         tgt = min(FIELD_STRAINS, key=lambda x: abs(x - e))
         if abs(tgt - e) > 0.005 or tgt in seen or len(fr["id"]) != whole:
             continue
@@ -476,7 +481,7 @@ def _distance_rows(rows, spacing):
     return [[float(e), float(d.mean() / spacing), float(d.max() / spacing)] for e, d in rows]
 
 
-def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
+def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS, speed=SPEED):
     """Distance of every particle from where the finite elements with contact put the same
     material point, in initial spacings: [[strain, mean, max], ...] at the config.dump frames
     of FIELD_STRAINS that the fields reach (sticking platens; [] without the fields file).
@@ -487,7 +492,7 @@ def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS):
     fields = np.load(fields_path)
     fe_strains = np.asarray(fields["strains"])
     rows = []
-    for tgt, _, fr, X in _field_frames(run_dir, particles):
+    for tgt, _, fr, X in _field_frames(run_dir, particles, speed):
         k = int(np.argmin(np.abs(fe_strains - tgt)))
         if abs(fe_strains[k] - tgt) > 1e-9:
             continue
@@ -542,7 +547,7 @@ def fe_clumping(resolution="coarse", arrangement="structured", fields_path=FE_FI
     return rows
 
 
-def exact_position_error(run_dir, spacing, particles):
+def exact_position_error(run_dir, spacing, particles, speed=SPEED):
     """Frictionless platens by symmetry (--platen symmetric): distance of every billet particle
     from the exact homogeneous solution x = L/2 + a (X - L/2), y = l Y (l = 1 - strain, a from
     _lateral_stretch; the symmetry plane y = 0 stays), in initial spacings, [[strain, mean,
@@ -552,7 +557,7 @@ def exact_position_error(run_dir, spacing, particles):
     if not (run_dir / "config.dump").exists():
         return []
     rows = []
-    for tgt, e, fr, X in _field_frames(run_dir, particles):
+    for tgt, e, fr, X in _field_frames(run_dir, particles, speed):
         # at the frame's own strain (within a step of tgt), not tgt
         l_ = 1.0 - e
         a = _lateral_stretch(l_)

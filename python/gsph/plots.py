@@ -203,17 +203,18 @@ def plot_billet_force(dirs, out):
 def billet_frames(run):
     """{target strain: (frame, strain)} for DUMP_STRAINS, plus the last frame ('last')."""
     frames = {}
+    speed = run.summary.get("platen_speed", _billet.SPEED)
     cfg = run.dir / "config.dump"
     got = read_dump(cfg) if cfg.exists() else []
     for fr in got:
-        e = _billet.SPEED * run.frame_time(fr) / _billet.L
+        e = speed * run.frame_time(fr) / _billet.L
         tgt = min(_billet.DUMP_STRAINS, key=lambda x: abs(x - e))
         if abs(tgt - e) <= 0.01 and tgt not in frames:
             frames[tgt] = (fr, e)
     lasts = sorted(run.dir.glob("last.*.dump"), key=lambda p: int(p.name.split(".")[1]))
     if lasts:
         fr = read_dump(lasts[-1])[-1]
-        frames["last"] = (fr, _billet.SPEED * run.frame_time(fr) / _billet.L)
+        frames["last"] = (fr, speed * run.frame_time(fr) / _billet.L)
     return frames
 
 

@@ -225,6 +225,29 @@ def test_cfl_and_reset_every_reach_the_run(tmp_path):
         assert r.returncode != 0 and "--" in r.stderr, r.stderr
 
 
+def test_platen_speed_reaches_the_run(tmp_path):
+    """--platen-speed V closes the platens at V (together): twice the default reaches the same
+    strain in half the steps (the step is the material's), the summary records it, and the
+    frames are matched to strains at the run's own speed (the frame at strain 0.1 is compared
+    with the finite elements; read at the default speed it would be strain 0.05, none). Refused
+    for the Taylor bar and for V <= 0."""
+    pytest.importorskip("lammps")
+    base = run_billet(tmp_path / "a", "--strain-end", "0.05")
+    s = run_billet(tmp_path / "b", "--strain-end", "0.12", "--platen-speed", "0.1")
+    assert (base["platen_speed"], s["platen_speed"]) == (0.05, 0.1)
+    text = (tmp_path / "b" / "in.billet").read_text()
+    assert "vel 0.05 stick" in text and "vel -0.05 stick" in text
+    assert "variable strain equal 0.1*time/" in text
+    half = np.array(s["force_strain"])
+    steps_to = 50 * int(np.argmax(half[:, 0] >= 0.05))    # table rows every 50 steps
+    assert steps_to == pytest.approx(0.5 * base["steps"], abs=50)
+    assert [round(e, 2) for e, *_ in s["fe_position_error"]] == [0.1]
+    for args in (["taylor-bar", "--platen-speed", "0.1"], ["billet", "--platen-speed", "0"]):
+        r = subprocess.run([sys.executable, "-m", "gsph", "run", *args, "--out",
+                            str(tmp_path / "x")], cwd=ROOT, capture_output=True, text=True)
+        assert r.returncode != 0 and "--platen-speed" in r.stderr, r.stderr
+
+
 def test_spacing_zero_clips_interior_cells(tmp_path):
     """fix gsph/reference spacing 0 (the surface-cell test from F_acc alone, the earlier
     default) on the coarse billet: distorted interior cells reach the bound from strain 0.3 on
