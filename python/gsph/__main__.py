@@ -46,6 +46,8 @@ def run(args):
                "particle_steps_per_s": (info["particles"] * steps / loop_s) if steps else 0.0,
                "error": res.error}
     summary.update(scene.summarize(names, table))
+    if scene is billet:
+        summary["least_ratio"] = billet.least_ratio(out)
     if scene is billet and info.get("platen") == "stick":
         summary["fe_position_error"] = billet.fe_position_error(
             out, info["spacing"], info["particles_per_billet"], speed=info["platen_speed"])
@@ -104,6 +106,10 @@ def report(s, scene):
     for key in ("stable", "max_stable_strain", "unstable_at", "unstable_reason"):
         if key in s:
             print(f"  {key:22s} {s[key]}")
+    lr = s.get("least_ratio")
+    if lr:
+        print(f"  {'least_ratio':22s} {lr['ratio']:.3f} at atom {lr['id']} (step {lr['step']}; "
+              f"now at {lr['x']:.4g}, {lr['y']:.4g}, initially at {lr['X']:.4g}, {lr['Y']:.4g})")
 
 
 def main(argv=None):

@@ -267,7 +267,7 @@ fix out all print 50 "$t ${{strain}} {fcol} $(c_h[1]) $(c_h[2]) $(c_h[3]) $(c_h[
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {strain_end} error continue
 compute pJ all property/atom J
-{dump_commands("c_pJ", speed=speed)}
+{dump_commands("c_pJ", "c_h", speed=speed)}
 thermo 500
 thermo_style custom step time ke pe v_strain {"v_force" if symmetric else "f_top[2]"} c_h[1] c_h[2]
 run 10000000
@@ -299,18 +299,20 @@ FIELD_STRAINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85)
 SHOT_STRAINS = tuple(sorted(set(DUMP_STRAINS) | set(FIELD_STRAINS)))
 
 
-def dump_commands(jcol, tnow="time", last_every=50, speed=SPEED):
+def dump_commands(jcol, rcol, tnow="time", last_every=50, speed=SPEED):
     """config.dump: one frame on the first step at or past each average strain of SHOT_STRAINS
     (DUMP_STRAINS for the pictures and FIELD_STRAINS; see _shot_commands). last.<step>.dump:
     the latest state every `last_every` steps (kept: one file), i.e. where a run stopped.
-    Columns: id x y z J. The TIME item is wrong for MACHDYN runs (see _machdyn_script): map
-    their TIMESTEP through the table's step column."""
+    Columns: id x y z J nnaff (rcol: the particle's clumping ratio, nearest neighbour /
+    (sigma_min(F) x initial spacing), whose least value trips the indicator). The TIME item is
+    wrong for MACHDYN runs (see _machdyn_script): map their TIMESTEP through the table's step
+    column."""
     fmt = "format float %.7g"
     return f"""{shot_commands([e * L / speed for e in SHOT_STRAINS], tnow)}
-dump cfg all custom 1 config.dump id x y z {jcol}
-dump_modify cfg skip v_noshot sort id colname 5 J time yes {fmt}
-dump last all custom {last_every} last.*.dump id x y z {jcol}
-dump_modify last maxfiles 1 sort id colname 5 J time yes {fmt}
+dump cfg all custom 1 config.dump id x y z {jcol} {rcol}
+dump_modify cfg skip v_noshot sort id colname 5 J colname 6 nnaff time yes {fmt}
+dump last all custom {last_every} last.*.dump id x y z {jcol} {rcol}
+dump_modify last maxfiles 1 sort id colname 5 J colname 6 nnaff time yes {fmt}
 """
 
 
@@ -424,7 +426,7 @@ variable bad equal {clump}(v_Jmin<=0)||(v_nbad>0)
 fix out all print 50 "${{t}} ${{strain}} ${{force}} $(c_h[1]) ${{Jmin}} ${{Jmax}} ${{nbad}} ${{nnaff}} $(c_nd) $(c_ne) $(ke) $(step)" file table.txt screen no title "# t strain force nnmin Jmin Jmax nbad nnaff ndel nesc ke step"
 fix halt all halt 50 v_bad > 0.5 error continue
 fix hend all halt 50 v_strain > {strain_end} error continue
-{dump_commands("v_J", tnow="f_dtfix", speed=speed)}
+{dump_commands("v_J", "v_nnaffat", tnow="f_dtfix", speed=speed)}
 thermo 500
 thermo_style custom step f_dtfix dt ke v_strain v_force c_h[1]
 run 10000000
@@ -564,6 +566,26 @@ def exact_position_error(run_dir, spacing, particles, speed=SPEED):
         rows.append((tgt, np.hypot(fr["x"] - (0.5 * L + a * (X[:, 0] - 0.5 * L)),
                                    fr["y"] - l_ * X[:, 1])))
     return _distance_rows(rows, spacing)
+
+
+def least_ratio(run_dir):
+    """Where the clumping indicator is lowest in the run's latest state (the last frame of
+    last.<step>.dump, i.e. where it stopped): {"id", "step", "ratio", "x", "y" (current),
+    "X", "Y" (initial)}, or None without that dump."""
+    from .plots import read_data_positions, read_dump
+    run_dir = Path(run_dir)
+    lasts = sorted(run_dir.glob("last.*.dump"), key=lambda p: int(p.name.split(".")[1]))
+    if not lasts:
+        return None
+    fr = read_dump(lasts[-1])[-1]
+    if "nnaff" not in fr:
+        return None
+    k = int(np.argmin(fr["nnaff"]))
+    ids, X = read_data_positions(run_dir / "billet.data")
+    i0 = int(np.searchsorted(ids, int(fr["id"][k])))
+    return {"id": int(fr["id"][k]), "step": fr["step"], "ratio": float(fr["nnaff"][k]),
+            "x": float(fr["x"][k]), "y": float(fr["y"][k]),
+            "X": float(X[i0][0]), "Y": float(X[i0][1])}
 
 
 def summarize(names, table):

@@ -30,7 +30,7 @@ using namespace LAMMPS_NS;
 ------------------------------------------------------------------------- */
 
 ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg), spacing(0.0), list(nullptr)
+    Compute(lmp, narg, arg), spacing(0.0), list(nullptr), ratio(nullptr), nmax(0), nnmin_local(0.0)
 {
   if (narg != 4)
     error->all(FLERR, "Illegal compute gsph/health command: compute ID group gsph/health spacing");
@@ -40,6 +40,14 @@ ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
   size_vector = 5;
   extvector = 0;
   memory->create(vector, size_vector, "gsph/health:vector");
+  peratom_flag = 1;
+  size_peratom_cols = 0;
+}
+
+ComputeGSPHHealth::~ComputeGSPHHealth()
+{
+  memory->destroy(vector);
+  memory->destroy(ratio);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -62,14 +70,27 @@ void ComputeGSPHHealth::init_list(int, NeighList *ptr)
 
 /* ---------------------------------------------------------------------- */
 
-void ComputeGSPHHealth::compute_vector()
+/* ----------------------------------------------------------------------
+   per-atom clumping ratio nn_i / (sigma_min(F_i) spacing) into ratio (0 outside the group,
+   RATIO_CAP for an atom without neighbours within 2 spacings) and the smallest nearest
+   neighbour distance of the local atoms (nnmin_local)
+------------------------------------------------------------------------- */
+
+static constexpr double RATIO_CAP = 1.0e3;
+
+void ComputeGSPHHealth::scan()
 {
-  invoked_vector = update->ntimestep;
-  double **x = atom->x, **v = atom->v;
+  if (atom->nmax > nmax) {
+    memory->destroy(ratio);
+    nmax = atom->nmax;
+    memory->create(ratio, nmax, "gsph/health:ratio");
+    vector_atom = ratio;
+  }
+  double **x = atom->x;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int dim = domain->dimension;
-  double nnmin = spacing, jlo = 1.0e300, jhi = -1.0e300, nbad = 0.0;
+  for (int i = 0; i < nlocal; i++) ratio[i] = 0.0;
 
   // expected nearest spacing of the affinely deformed arrangement: sigma_min(F) * spacing
   std::vector<double> smin(nlocal, 1.0);
@@ -93,7 +114,7 @@ void ComputeGSPHHealth::compute_vector()
       }
     }
   }
-  double nnaff = 1.0e300;
+  nnmin_local = spacing;
   neighbor->build_one(list);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -107,13 +128,27 @@ void ComputeGSPHHealth::compute_vector()
       const double dz = dim == 3 ? x[j][2] - x[i][2] : 0.0;
       nni = MIN(nni, std::sqrt(dx * dx + dy * dy + dz * dz));
     }
+    ratio[i] = RATIO_CAP;
     if (nni < 1.0e300) {
-      nnmin = MIN(nnmin, nni);
-      if (smin[i] > 0.0) nnaff = MIN(nnaff, nni / (smin[i] * spacing));
+      nnmin_local = MIN(nnmin_local, nni);
+      if (smin[i] > 0.0) ratio[i] = MIN(nni / (smin[i] * spacing), RATIO_CAP);
     }
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeGSPHHealth::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  scan();
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  double jlo = 1.0e300, jhi = -1.0e300, nbad = 0.0, nnaff = RATIO_CAP;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    nnaff = MIN(nnaff, ratio[i]);
     bool ok = true;
     for (int k = 0; k < 3; k++) ok = ok && std::isfinite(x[i][k]) && std::isfinite(v[i][k]);
     if (!ok) nbad += 1.0;
@@ -125,7 +160,7 @@ void ComputeGSPHHealth::compute_vector()
       jhi = MAX(jhi, J);
     }
   }
-  double loc[4] = {nnmin / spacing, jlo, -jhi, nnaff}, all[4];
+  double loc[4] = {nnmin_local / spacing, jlo, -jhi, nnaff}, all[4];
   MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_MIN, world);
   double bad = 0.0;
   MPI_Allreduce(&nbad, &bad, 1, MPI_DOUBLE, MPI_SUM, world);
@@ -133,5 +168,20 @@ void ComputeGSPHHealth::compute_vector()
   vector[1] = atom->smd_data_9_flag ? all[1] : 1.0;
   vector[2] = atom->smd_data_9_flag ? -all[2] : 1.0;
   vector[3] = bad;
-  vector[4] = MIN(all[3], 1.0e3);
+  vector[4] = all[3];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeGSPHHealth::compute_peratom()
+{
+  invoked_peratom = update->ntimestep;
+  scan();
+}
+
+/* ---------------------------------------------------------------------- */
+
+double ComputeGSPHHealth::memory_usage()
+{
+  return static_cast<double>(nmax) * sizeof(double);
 }

@@ -18,17 +18,25 @@ namespace LAMMPS_NS {
 
 // Indicators that a particle discretisation has turned unphysical, usable with any atom style
 // that stores F in smd_data_9 (gsph, smd): vector = (min nearest-neighbour distance / spacing,
-// min det F, max det F, number of atoms with non-finite position or velocity).
+// min det F, max det F, number of atoms with non-finite position or velocity, min clumping
+// ratio); per-atom vector = each atom's clumping ratio, so that dumps show where it trips.
 class ComputeGSPHHealth : public Compute {
  public:
   ComputeGSPHHealth(class LAMMPS *, int, char **);
+  ~ComputeGSPHHealth() override;
   void init() override;
   void init_list(int, class NeighList *) override;
   void compute_vector() override;
+  void compute_peratom() override;
+  double memory_usage() override;
 
  private:
   double spacing;
   class NeighList *list;
+  double *ratio;    // per-atom clumping ratio of the last scan
+  int nmax;
+  double nnmin_local;
+  void scan();
 };
 
 }    // namespace LAMMPS_NS

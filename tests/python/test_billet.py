@@ -230,11 +230,18 @@ def test_platen_speed_reaches_the_run(tmp_path):
     strain in half the steps (the step is the material's), the summary records it, and the
     frames are matched to strains at the run's own speed (the frame at strain 0.1 is compared
     with the finite elements; read at the default speed it would be strain 0.05, none). Refused
-    for the Taylor bar and for V <= 0."""
+    for the Taylor bar and for V <= 0. Also: the summary's least_ratio is the particle of the
+    last dump whose clumping ratio (compute gsph/health's per-atom vector) is the table's."""
     pytest.importorskip("lammps")
     base = run_billet(tmp_path / "a", "--strain-end", "0.05")
     s = run_billet(tmp_path / "b", "--strain-end", "0.12", "--platen-speed", "0.1")
     assert (base["platen_speed"], s["platen_speed"]) == (0.05, 0.1)
+    # least_ratio: the particle of the last dump with the table's (global) least ratio
+    lr = base["least_ratio"]
+    col = read_table(tmp_path / "a" / "table.txt")
+    assert lr["step"] > 0 and lr["step"] % 50 == 0
+    assert lr["ratio"] == pytest.approx(col["nnaff"][lr["step"] // 50], rel=2e-6)
+    assert 0.0 < lr["X"] < L and 0.0 <= lr["Y"] <= L
     text = (tmp_path / "b" / "in.billet").read_text()
     assert "vel 0.05 stick" in text and "vel -0.05 stick" in text
     assert "variable strain equal 0.1*time/" in text

@@ -263,3 +263,34 @@ def test_support_cap_must_leave_room_in_the_search(lmp):
     with pytest.raises(Exception, match="cap 3 must stay below the search factor 3"):
         lmp.commands_string(BLOCK.format(perturb="", kernel="updated cap 3.0", nx=4, ny=4))
         lmp.command("run 0")
+
+
+def test_health_per_atom_ratio(lmp):
+    """compute gsph/health's per-atom vector: each atom's nearest-neighbour distance over
+    sigma_min(F) x spacing, against a brute-force evaluation on an affinely stretched block
+    (F = A, sigma_min 0.8) with two atoms pushed together; its least value is the global
+    vector's 5th element."""
+    from lammps import LMP_STYLE_ATOM, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    lmp.commands_string(BLOCK.format(perturb="", kernel="total", nx=5, ny=4))
+    lmp.command("compute h all gsph/health 0.1")
+    lmp.command("run 0")
+    n = lmp.get_natoms()
+    A = np.diag([1.2, 0.8, 1.0])
+    x = lmp.numpy.extract_atom("x")[:n]
+    x0 = lmp.numpy.extract_atom("x0")[:n]
+    x[:] = x0 @ A.T
+    i = int(np.argmin((x0 ** 2).sum(1)))    # a corner atom and its neighbour along y, now
+    x[i, 1] += 0.03                          # 0.08 apart (sigma_min 0.8), pushed to 0.05
+    lmp.command("run 0")
+    got = np.array(lmp.numpy.extract_compute("h", LMP_STYLE_ATOM, LMP_TYPE_VECTOR)[:n])
+    ids = np.array(lmp.numpy.extract_atom("id")[:n])    # the run may have sorted the atoms
+    F = get(lmp, "smd_data_9", 9).reshape(-1, 3, 3)
+    smin = np.linalg.svd(F, compute_uv=False)[:, -1]
+    xs = np.array(lmp.numpy.extract_atom("x")[:n])[np.argsort(ids)]
+    d = np.sqrt(((xs[:, None, :] - xs[None, :, :]) ** 2).sum(-1))
+    np.fill_diagonal(d, np.inf)
+    want = d.min(1) / (smin * 0.1)
+    np.testing.assert_allclose(got[np.argsort(ids)], want, rtol=1e-12)
+    assert want.min() < 0.8 and np.median(want) == pytest.approx(1.0, abs=0.02)
+    vec = lmp.numpy.extract_compute("h", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+    assert vec[4] == pytest.approx(want.min(), rel=1e-12)
