@@ -26,9 +26,18 @@ def taylor_rows(root):
     return head + rows
 
 
+def _where(s):
+    """the particle with the least clumping ratio at the end of the run: initial (now) position"""
+    lr = s.get("least_ratio")
+    if not lr:
+        return "–"
+    return f"{lr['X']:.2f}, {lr['Y']:.2f} ({lr['x']:.2f}, {lr['y']:.2f})"
+
+
 def billet_rows(root):
-    """Per sticking-platen run: the strain where its indicator tripped and the mean (max)
-    distance of its particles from the finite-element positions, in initial spacings."""
+    """Per sticking-platen run: the strain where its indicator tripped, where (the particle
+    with the least ratio at the end of the run: initial and current position) and the mean
+    (max) distance of its particles from the finite-element positions, in initial spacings."""
     rows = []
     for s_path in sorted(Path(root).glob("*/summary.json")):
         s = json.loads(s_path.read_text())
@@ -39,9 +48,10 @@ def billet_rows(root):
         cells = " | ".join(f"{pe[e][0]:.2f} ({pe[e][1]:.2f})" if e in pe else "–"
                            for e in FIELD_STRAINS)
         rows.append(f"| {s_path.parent.name} | {s['particles']} | "
-                    f"{'-' if trip is None else f'{trip:.2f}'} | {cells} |")
-    head = ["| run | particles | trip | " + " | ".join(f"{e:g}" for e in FIELD_STRAINS) + " |",
-            "|" + "---|" * (3 + len(FIELD_STRAINS))]
+                    f"{'-' if trip is None else f'{trip:.2f}'} | {_where(s)} | {cells} |")
+    head = ["| run | particles | trip | least ratio at X, Y (x, y) | "
+            + " | ".join(f"{e:g}" for e in FIELD_STRAINS) + " |",
+            "|" + "---|" * (4 + len(FIELD_STRAINS))]
     return head + rows
 
 
