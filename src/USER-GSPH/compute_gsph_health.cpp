@@ -30,7 +30,8 @@ using namespace LAMMPS_NS;
 ------------------------------------------------------------------------- */
 
 ComputeGSPHHealth::ComputeGSPHHealth(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg), spacing(0.0), list(nullptr), ratio(nullptr), nmax(0), nnmin_local(0.0)
+    Compute(lmp, narg, arg), spacing(0.0), list(nullptr), ratio(nullptr), nmax(0), nnmin_local(0.0),
+    scanned(-1)
 {
   if (narg != 4)
     error->all(FLERR, "Illegal compute gsph/health command: compute ID group gsph/health spacing");
@@ -54,6 +55,7 @@ ComputeGSPHHealth::~ComputeGSPHHealth()
 
 void ComputeGSPHHealth::init()
 {
+  scanned = -1;    // a new run may start on the same step with other positions
   if (!force->pair)
     error->all(FLERR, "Compute gsph/health needs a pair style (for the ghost cutoff)");
   if (2.0 * spacing > force->pair->cutforce)
@@ -73,13 +75,16 @@ void ComputeGSPHHealth::init_list(int, NeighList *ptr)
 /* ----------------------------------------------------------------------
    per-atom clumping ratio nn_i / (sigma_min(F_i) spacing) into ratio (0 outside the group,
    RATIO_CAP for an atom without neighbours within 2 spacings) and the smallest nearest
-   neighbour distance of the local atoms (nnmin_local)
+   neighbour distance of the local atoms (nnmin_local); once per step: the global and the
+   per-atom vector asked for on the same step (fix halt and a dump) share it
 ------------------------------------------------------------------------- */
 
 static constexpr double RATIO_CAP = 1.0e3;
 
 void ComputeGSPHHealth::scan()
 {
+  if (scanned == update->ntimestep) return;
+  scanned = update->ntimestep;
   if (atom->nmax > nmax) {
     memory->destroy(ratio);
     nmax = atom->nmax;

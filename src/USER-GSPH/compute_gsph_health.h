@@ -36,6 +36,7 @@ class ComputeGSPHHealth : public Compute {
   double *ratio;    // per-atom clumping ratio of the last scan
   int nmax;
   double nnmin_local;
+  bigint scanned;    // timestep of the last scan (-1: none in this run)
   void scan();
 };
 
