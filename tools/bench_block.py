@@ -7,7 +7,7 @@ Per size the same particles run with
 
   tlsph: pair_style smd/tlsph, *STRENGTH_LINEAR *EOS_LINEAR, kernel radius 2.01 dx,
          fix smd/adjust_dt 0.1 (its own CFL step, as in MACHDYN's examples);
-  gsph:  pair_style gsph cutfactor 2.0, fix gsph/reference kernel updated every 100 search 1.6,
+  gsph:  pair_style gsph cutfactor 2.0, fix gsph/reference kernel updated every 100 (search 1.5, the default),
          fix gsph/material linear (St. Venant-Kirchhoff), support radius 2.0 dx,
          fix gsph/integrate with a FIXED step = MACHDYN's stable step of the serial tlsph run
          (same particles, same steps, same physical time);
@@ -105,9 +105,10 @@ timestep 1e-9
 """ + _tail(steps, "step time dt ke"))
 
 
-# small deformation: no support growth needed, so a search radius just above the support
-# keeps the ghost shell and the reset's candidate lists small
-GSPH_OPTS = {"search": 1.6, "cutfactor": 2.0, "prune": 0.0}
+# small deformation: no support growth needed, so the default search radius (1.5 supports,
+# enough for a cell's reach plus a support) and a ghost shell just above the support
+# (cutfactor 2) keep the reset's candidate lists and the ghost exchange small
+GSPH_OPTS = {"search": 1.5, "cutfactor": 2.0, "prune": 0.0}
 
 
 def gsph_input(n, steps, dt=None, t_end=None):
@@ -560,7 +561,7 @@ def main():
                     help="re-report from the logs of a previous run (runs only what is missing)")
     ap.add_argument("--snapshot", action="store_true",
                     help="run a private copy of lmp + liblammps (immune to rebuilds mid-run)")
-    ap.add_argument("--search", type=float, default=1.6, help="fix gsph/reference search")
+    ap.add_argument("--search", type=float, default=1.5, help="fix gsph/reference search")
     ap.add_argument("--cutfactor", type=float, default=2.0, help="pair_style gsph cutfactor")
     ap.add_argument("--prune", type=float, default=0.0, help="fix gsph/reference prune")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))

@@ -125,11 +125,56 @@ namespace {
     return highest_vertex(vc, d, d2, top) <= eps;
   }
 
+  int cut_parallelepiped(int dim, const double *G, double bound, voro::voronoicell_neighbor &vc);
+  bool has_wall_face(int dim, const voro::voronoicell_neighbor &vc);
+  bool wall_point(int dim, const voro::voronoicell_neighbor &vc, double q[3]);
+
+  // A = sc x the inverse of Finv (2D: of its xy block, z kept), the map of voro++'s cube onto
+  // the parallelepiped |Finv x|_inf <= sc (scaled frame); a column sign flip keeps det A > 0
+  // (voro++'s orientation; it maps the cube onto the same set). False if Finv is singular.
+  bool cube_map(int dim, const double Finv[9], double sc, double A[9])
+  {
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    std::copy(I, I + 9, A);
+    if (dim == 3) {
+      double F[9];
+      inv3(Finv, F);
+      for (int k = 0; k < 9; ++k) A[k] = sc * F[k];
+    } else {
+      const double d2 = Finv[0] * Finv[4] - Finv[1] * Finv[3];
+      if (!(std::fabs(d2) > 0.0)) return false;
+      A[0] = sc * Finv[4] / d2;
+      A[1] = -sc * Finv[1] / d2;
+      A[3] = -sc * Finv[3] / d2;
+      A[4] = sc * Finv[0] / d2;
+    }
+    if (det3(A) < 0.0)
+      for (int a = 0; a < 3; ++a) A[3 * a] = -A[3 * a];
+    return std::isfinite(det3(A));
+  }
+
+  // voro++'s cube [-1, 1]^3 with its vertices mapped by A (row-major), ids and edges kept
+  void init_mapped_cube(voro::voronoicell_neighbor &vc, const double A[9])
+  {
+    vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+    for (int i = 0; i < vc.p; ++i) {
+      double *w = vc.pts + 3 * i;
+      const double u[3] = {w[0], w[1], w[2]};
+      for (int a = 0; a < 3; ++a)
+        w[a] = A[3 * a] * u[0] + A[3 * a + 1] * u[1] + A[3 * a + 2] * u[2];
+    }
+  }
+
   // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
   // bisectors with the candidates, nearest first, until no plane can reach the cell.
-  // rmax2 = squared radius of the initial cell (scaled).
+  // rmax2 = squared radius of the initial cell (scaled). Optionally the initial cell is the
+  // loose parallelepiped, the cube mapped by Al, inside which lies the tight one, |Gt x|_inf <= 1
+  // (unscaled) or the cube mapped by At: a cell found to be a surface cell (it keeps a face of
+  // the loose one) is then built within the tight one from there on, and *tight_done set.
   int cut_bisectors(int dim, const double xi[3], int n, const double (*xj)[3], double ib,
-                    double rmax2, SmoothingWork::VoroScratch &vs)
+                    double rmax2, SmoothingWork::VoroScratch &vs, const double *Gt = nullptr,
+                    bool *tight_done = nullptr, const double *Al = nullptr,
+                    const double *At = nullptr)
   {
     // scaled offset of candidate j (the same arithmetic wherever it is needed)
     auto offset = [&](int j, double d[3]) {
@@ -186,10 +231,9 @@ namespace {
     // the cell, so that is the current cell's radius. Instead of its full maximum after every
     // plane, rmax2 (>= it) stops the cuts where it can, and otherwise a scan of the vertices
     // that ends at the first one beyond kd (cut_continues) decides: the same stop.
-    auto apply = [&](CutKey *k0, int nk, int &st) {
-      std::sort(k0, k0 + nk);
+    auto apply = [&](CutKey *k0, int t0, int nk, int &st) {
       bool fresh = true;    // rmax2 is the current cell's (no plane applied yet)
-      for (int t = 0; t < nk; ++t) {
+      for (int t = t0; t < nk; ++t) {
         const double kd = key_d2(k0[t], jmask);
         if (kd >= 4.0 * rmax2) return false;
         if (!fresh && !cut_continues(dim, vc, kd)) return false;
@@ -205,8 +249,64 @@ namespace {
       if (!fresh) rmax2 = std::min(rmax2, cell_radius2(dim, vc));
       return true;
     };
+    // whether point q is nearer to the generator than to every candidate (by a margin), the
+    // nearest candidates first (those most likely to be nearer to it)
+    auto free_point = [&](const double q[3], int t0) {
+      auto in = [&](CutKey k) {
+        const int j = static_cast<int>(k & jmask);
+        double d[3];
+        offset(j, d);
+        return 2.0 * (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) < (1.0 - 1.0e-9) * d2[j];
+      };
+      for (int t = t0; t < nn; ++t)
+        if (!in(nearp[t])) return false;
+      for (int t = 0; t < nf; ++t)
+        if (!in(farp[t])) return false;
+      return true;
+    };
+    // A surface cell found early: if a point q inside a wall face of the cell is nearer to the
+    // generator than to every candidate still to come (by a margin), the finished cell keeps a
+    // piece of that face around q, so it is a surface cell, and its result, the Voronoi cell
+    // within the tight bound, is the same set whether that bound is cut last or now. Cut now,
+    // the remaining planes see the small cell (the loose bound's far side has no neighbours to
+    // close it, so it reaches far and is cut by many). Only the order of the cuts changes
+    // (round-off).
+    auto try_tight = [&](int t0, int &st) {
+      double q[3];
+      if (!Gt || *tight_done || !has_wall_face(dim, vc) || !wall_point(dim, vc, q)) return true;
+      if (!free_point(q, t0)) return true;
+      if (cut_parallelepiped(dim, Gt, 1.0 / ib, vc) != VORO_OK) {
+        st = VORO_DEGENERATE;
+        return false;
+      }
+      *tight_done = true;
+      rmax2 = std::min(rmax2, cell_radius2(dim, vc));
+      return true;
+    };
     int st = VORO_OK;
-    if (!apply(nearp, nn, st) || nf == 0) return st;
+    std::sort(nearp, nearp + nn);
+    // A surface cell known before any cut: if the centre of a face of the loose bound (Al, the
+    // cube's map, so +-its columns) is free, the finished loose cell keeps a piece of that face,
+    // and the result is the Voronoi cell within the tight bound: built from the tight
+    // parallelepiped itself (At), with no cut of the loose one or by the tight planes (16^3
+    // block: 14 cuts per surface cell instead of 43 bisectors + 6 tight planes; interior 22).
+    if (Al && At)
+      for (int k = 0; k < dim && !*tight_done; ++k)
+        for (double sg : {1.0, -1.0}) {
+          const double q[3] = {sg * Al[k], sg * Al[3 + k], sg * Al[6 + k]};
+          if (!free_point(q, 0)) continue;
+          init_mapped_cube(vc, At);
+          rmax2 = cell_radius2(dim, vc);
+          *tight_done = true;
+          break;
+        }
+    // the first check after the 2 dim nearest planes (a face-surface lattice cell has its one
+    // wall face left then), the second after all near ones
+    const int m0 = std::min(nn, 2 * dim);
+    if (!apply(nearp, 0, m0, st)) return st;
+    if (!try_tight(m0, st)) return st;
+    if (!apply(nearp, m0, nn, st) || nf == 0) return st;
+    if (!try_tight(nn, st)) return st;
     // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
     const double T2 = 4.0 * rmax2;
     if (T >= T2) return VORO_OK;
@@ -215,7 +315,8 @@ namespace {
       nearp[m] = farp[t];
       m += static_cast<int>(key_d2(farp[t], jmask) < T2);
     }
-    apply(nearp, m, st);
+    std::sort(nearp, nearp + m);
+    apply(nearp, 0, m, st);
     return st;
   }
 
@@ -251,6 +352,35 @@ namespace {
       for (int j = 0; j < vc.nu[i]; ++j) {
         const int id = vc.ne[i][j];
         if (id < 0 && (dim == 3 || (id != WALL_ZMIN && id != WALL_ZMAX))) return true;
+      }
+    return false;
+  }
+
+  // A point inside a wall face (a face of the initial bound; not the z walls in 2D): the mean of
+  // the vertices of the first one found, walked as in cell_geometry. False if there is none.
+  bool wall_point(int dim, const voro::voronoicell_neighbor &vc, double q[3])
+  {
+    int **ed = vc.ed;
+    const int *nu = vc.nu;
+    auto cycle_up = [nu](int a, int v) {
+      return a == nu[v] - 1 ? 0 : a + 1;
+    };
+    for (int i = 0; i < vc.p; ++i)
+      for (int j = 0; j < nu[i]; ++j) {
+        const int id = vc.ne[i][j];
+        if (id >= 0 || (dim == 2 && (id == WALL_ZMIN || id == WALL_ZMAX))) continue;
+        double sum[3] = {0.0, 0.0, 0.0};
+        int cnt = 0, k = i, l = j;
+        do {
+          for (int c = 0; c < 3; ++c) sum[c] += vc.pts[3 * k + c];
+          const int m = ed[k][l];
+          l = cycle_up(ed[k][nu[k] + l], m);
+          k = m;
+        } while (k != i && ++cnt < vc.p);
+        if (k != i || cnt < 2) return false;
+        for (int c = 0; c < 3; ++c) q[c] = 0.5 * sum[c] / (cnt + 1);    // pts are doubled
+        if (dim == 2) q[2] = 0.0;
+        return true;
       }
     return false;
   }
@@ -513,37 +643,27 @@ namespace {
     // block of F^-1 inverted, z kept): set up as voro++'s cube with its 8 vertices moved, which
     // keeps the cube's edge tables and wall ids -1..-6 and spares the box + 6 plane cuts. A
     // column sign flip maps the cube onto the same set, so det A > 0 keeps voro++'s orientation.
-    double Am[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    const double sc = 2.0 * half / box;
-    if (dim == 3) {
-      for (int k = 0; k < 9; ++k) Am[k] = sc * F[k];
-    } else {
-      const double d2 = FinvL[0] * FinvL[4] - FinvL[1] * FinvL[3];
-      if (!(std::fabs(d2) > 0.0)) return VORO_BAD_INPUT;
-      Am[0] = sc * FinvL[4] / d2;
-      Am[1] = -sc * FinvL[1] / d2;
-      Am[3] = -sc * FinvL[3] / d2;
-      Am[4] = sc * FinvL[0] / d2;
-    }
-    if (det3(Am) < 0.0)
-      for (int a = 0; a < 3; ++a) Am[3 * a] = -Am[3 * a];
-    vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
-    for (int i = 0; i < vc.p; ++i) {
-      double *w = vc.pts + 3 * i;
-      const double u[3] = {w[0], w[1], w[2]};
-      for (int a = 0; a < 3; ++a)
-        w[a] = Am[3 * a] * u[0] + Am[3 * a + 1] * u[1] + Am[3 * a + 2] * u[2];
-    }
-    st = cut_bisectors(dim, xi, n, xj, 1.0 / box, cell_radius2(dim, vc), vs);
+    double Am[9], At[9];
+    if (!cube_map(dim, FinvL, 2.0 * half / box, Am) || !cube_map(dim, Finv, half / box, At))
+      return VORO_BAD_INPUT;
+    init_mapped_cube(vc, Am);
+    double Gt[9];
+    for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
+    bool tight_done = false;
+    st = cut_bisectors(dim, xi, n, xj, 1.0 / box, cell_radius2(dim, vc), vs, Gt, &tight_done, Am,
+                       At);
     if (st != VORO_OK) return st;
+    if (tight_done) {
+      ++work.tight_early;
+      if (surface) *surface = true;
+      return cell_geometry(dim, xi, box, vs, cell);
+    }
     // Interior cells lie inside the loose parallelepiped; a cell that still touches it is on a
     // free surface and gets the tight one (h): the Voronoi cell within it is the loose cell cut
     // by its 6 planes (the tight parallelepiped lies inside the loose one), so the bisectors
     // need not be cut again.
     if (has_wall_face(dim, vc)) {
       if (surface) *surface = true;
-      double Gt[9];
-      for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
       if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK) return VORO_DEGENERATE;
     }
     return cell_geometry(dim, xi, box, vs, cell);

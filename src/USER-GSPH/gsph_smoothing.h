@@ -50,6 +50,7 @@ struct SmoothingWork {
   double rcond_min = 1e-10;    // MLS conditioning threshold used by scni/nodal_gradients
   double rcond_worst = 0;      // out: smallest MLS rcond seen by the last gradient call
   double bad_face_dist = 0;    // out: distance of the worst failing face centroid
+  long tight_early = 0;        // out: surface cells built within their tight bound early
   struct VoroScratch;          // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
@@ -97,7 +98,11 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // particles around it are apart is not taken for a surface cell. One that still reaches it
 // is tried once more at twice that spacing, and counts as interior if it then closes, fills at
 // most half (2D) or a quarter (3D) of that try's bound and stays within max_extent of the
-// generator.
+// generator. A cell known to reach the loose bound before all planes are cut (a point inside
+// one of its faces nearer to the generator than to every candidate: a face centre of the
+// loose bound before any cut, else a point of a remaining face after the 2 dim nearest planes
+// and after all near ones) is built within the tight one from there (work.tight_early counts
+// them): the same set, with the cuts in another order.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
                           bool *surface = nullptr, double spacing_factor = 0.0,

@@ -423,6 +423,10 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
       }
       EXPECT_GT(nsurface, 0);
       EXPECT_LT(nsurface, c.size());
+      // most surface cells are found early and cut by their tight bound then (the comparison
+      // above covers that path)
+      EXPECT_GT(work.tight_early, nsurface / 2) << "dim " << dim;
+      EXPECT_LE(work.tight_early, nsurface);
     }
 }
 
