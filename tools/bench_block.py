@@ -25,6 +25,7 @@ the maximum RSS of `info memory`, each divided by atoms per rank), 2-rank parall
   python tools/bench_block.py            # full benchmark (~6 min on 2 cores, 3 GSPH rounds)
   python tools/bench_block.py --quick    # small sizes, few steps: a smoke test (~30 s)
   python tools/bench_block.py --perf     # also `perf record` the serial gsph run of each size
+  python tools/bench_block.py --callgrind [--sizes 16 32]   # reset share by instruction count
 
 Results: results/bench/bench_block.{json,md} and one folder per run with its input and log;
 a full run also refreshes the generated part of examples/benchmarks/bench_block.md.
@@ -343,6 +344,44 @@ def bench_size(lmp, n, steps, nps, outdir, perf, log, repeat=1):
 REUSE = False    # --reuse: parse the logs of a previous run instead of running
 
 
+def callgrind_size(lmp, n, steps, outdir, log):
+    """Reset share of the serial GSPH run by instruction count: the benchmark's own input
+    (step from a native serial tlsph run, as in bench_size) under callgrind, the inclusive
+    counts of FixGSPHReference::reset_reference() against Verlet::run() (setup excluded).
+    Instructions are not time, but neither the host's speed nor its load moves them."""
+    t, _ = parse_run(lmp, outdir / f"n{n}_tlsph_np1", tlsph_input(n, steps), 1, False, log,
+                     "tlsph_np1")
+    dt = t["thermo_last"]["Time"] / t["steps"]
+    wd = outdir / f"n{n}_gsph_np1_callgrind"
+    wd.mkdir(parents=True, exist_ok=True)
+    (wd / "in.lmp").write_text(gsph_input(n, steps, dt=dt))
+    t0 = time.perf_counter()
+    cmd = ["valgrind", "--tool=callgrind", "--callgrind-out-file=callgrind.out", lmp, "-in",
+           "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"]
+    proc = subprocess.run(cmd, cwd=wd, env=mpi_env(), capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{wd.name}: valgrind exit code {proc.returncode}")
+    rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "callgrind.out"], cwd=wd,
+                         capture_output=True, text=True).stdout
+    counts = {}
+    for key, pat in (("loop", r"LAMMPS_NS::Verlet::run\(int\)"),
+                     ("resets", r"LAMMPS_NS::FixGSPHReference::reset_reference\(\)"),
+                     ("pair", r"LAMMPS_NS::PairGSPH::compute\(int, int\)")):
+        m = re.search(r"^\s*([\d,]+)\s.*" + pat, rep, re.M)
+        counts[key] = int(m.group(1).replace(",", "")) if m else None
+    if not counts["loop"] or counts["resets"] is None:
+        raise RuntimeError(f"{wd.name}: no Verlet::run / reset_reference in callgrind_annotate")
+    g = parse((wd / "log.lammps").read_text(errors="replace"))
+    res = {"n": n, "particles": n ** 3, "steps": steps, "dt": dt,
+           "resets": derive(g).get("resets"), "instructions": counts,
+           "reset_share": counts["resets"] / counts["loop"],
+           "wall_s": time.perf_counter() - t0}
+    log(f"  gsph_np1 under callgrind: loop {counts['loop'] / 1e9:.3f} G instructions, resets "
+        f"{counts['resets'] / 1e9:.3f} G = {100 * res['reset_share']:.1f} % "
+        f"(wall {res['wall_s']:.0f} s)")
+    return res
+
+
 def parse_run(lmp, wd, script, np, perf, log, key):
     t0 = time.perf_counter()
     if REUSE and (wd / "log.lammps").exists():
@@ -564,6 +603,9 @@ def main():
     ap.add_argument("--search", type=float, default=1.5, help="fix gsph/reference search")
     ap.add_argument("--cutfactor", type=float, default=2.0, help="pair_style gsph cutfactor")
     ap.add_argument("--prune", type=float, default=0.0, help="fix gsph/reference prune")
+    ap.add_argument("--callgrind", action="store_true",
+                    help="only the serial GSPH runs under callgrind (default size 16): the reset "
+                    "share by instruction count, which host noise does not move (needs valgrind)")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     ap.add_argument("--summary", default=str(ROOT / "examples" / "benchmarks" / "bench_block.md"),
                     help="committed summary (generated block refreshed on full runs)")
@@ -578,6 +620,24 @@ def main():
 
     def log(msg):
         print(msg, flush=True)
+
+    if a.callgrind:
+        if not shutil.which("valgrind") or not shutil.which("callgrind_annotate"):
+            sys.exit("--callgrind needs valgrind (Debian: apt-get install valgrind)")
+        cg = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "git": git_state(),
+              "settings": dict(GSPH_OPTS, every=EVERY), "sizes": []}
+        for n in (a.sizes or [16]):
+            steps = a.steps or table.get(n, 300)
+            log(f"size {n}^3 = {n ** 3} particles, {steps} steps (callgrind)")
+            cg["sizes"].append(callgrind_size(lmp, n, steps, out / "bench_block_callgrind", log))
+        (out / "bench_block_callgrind.json").write_text(json.dumps(cg, indent=1))
+        print("\nreset share by instructions (serial GSPH, resets every "
+              f"{EVERY} steps; target of the timed share < 20 %):")
+        for r in cg["sizes"]:
+            print(f"  {r['particles']:7d} particles, {r['steps']} steps, {r['resets']} resets: "
+                  f"{100 * r['reset_share']:.1f} %")
+        print(f"wrote {out / 'bench_block_callgrind.json'}")
+        return
 
     global LIB_DIR, REUSE
     REUSE = a.reuse

@@ -170,10 +170,11 @@ namespace {
   // rmax2 = squared radius of the initial cell (scaled). Optionally the initial cell is the
   // loose parallelepiped, the cube mapped by Al, inside which lies the tight one, |Gt x|_inf <= 1
   // (unscaled) or the cube mapped by At: a cell found to be a surface cell (it keeps a face of
-  // the loose one) is then built within the tight one from there on, and *tight_done set.
+  // the loose one) is then built within the tight one from there on; *tight_done = 1 if that
+  // was known before any cut, 2 if later.
   int cut_bisectors(int dim, const double xi[3], int n, const double (*xj)[3], double ib,
                     double rmax2, SmoothingWork::VoroScratch &vs, const double *Gt = nullptr,
-                    bool *tight_done = nullptr, const double *Al = nullptr,
+                    int *tight_done = nullptr, const double *Al = nullptr,
                     const double *At = nullptr)
   {
     // scaled offset of candidate j (the same arithmetic wherever it is needed)
@@ -279,7 +280,7 @@ namespace {
         st = VORO_DEGENERATE;
         return false;
       }
-      *tight_done = true;
+      *tight_done = 2;
       rmax2 = std::min(rmax2, cell_radius2(dim, vc));
       return true;
     };
@@ -297,7 +298,7 @@ namespace {
           if (!free_point(q, 0)) continue;
           init_mapped_cube(vc, At);
           rmax2 = cell_radius2(dim, vc);
-          *tight_done = true;
+          *tight_done = 1;
           break;
         }
     // the first check after the 2 dim nearest planes (a face-surface lattice cell has its one
@@ -649,12 +650,13 @@ namespace {
     init_mapped_cube(vc, Am);
     double Gt[9];
     for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
-    bool tight_done = false;
+    int tight_done = 0;
     st = cut_bisectors(dim, xi, n, xj, 1.0 / box, cell_radius2(dim, vc), vs, Gt, &tight_done, Am,
                        At);
     if (st != VORO_OK) return st;
     if (tight_done) {
       ++work.tight_early;
+      work.tight_start += tight_done == 1;
       if (surface) *surface = true;
       return cell_geometry(dim, xi, box, vs, cell);
     }

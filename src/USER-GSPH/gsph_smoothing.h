@@ -50,7 +50,8 @@ struct SmoothingWork {
   double rcond_min = 1e-10;    // MLS conditioning threshold used by scni/nodal_gradients
   double rcond_worst = 0;      // out: smallest MLS rcond seen by the last gradient call
   double bad_face_dist = 0;    // out: distance of the worst failing face centroid
-  long tight_early = 0;        // out: surface cells built within their tight bound early
+  long tight_early = 0;        // out: surface cells built within their tight bound early,
+  long tight_start = 0;        // ... of them known before any cut
   struct VoroScratch;          // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 

@@ -343,6 +343,21 @@ TEST(Voronoi, AdaptiveBoundsFindTheSurface)
 // the tight one afterwards; the reference is the plain construction with the box and both
 // parallelepipeds as plane cuts (voronoi_cell with G, loose then tight). Sheared and stretched
 // perturbed blocks, one map with det F < 0 (the parallelepiped is then set up mirrored).
+// The cell of voronoi_cell_deformed the plain way: voronoi_cell within the loose
+// parallelepiped (half-width 2 half), and within the tight one (half) if that one has a bound
+// face; box = its frame scale. Returns whether the tight one was used (a surface cell).
+static bool plane_cut_cell(int dim, const double *xi, const Cloud &c, const double Finv[9],
+                           double half, double box, VoronoiCell &ref, SmoothingWork &work)
+{
+  double Gl[9], Gt[9];
+  for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half, Gl[k] = 0.5 * Gt[k];
+  EXPECT_EQ(voronoi_cell(dim, xi, c.size(), c.xp(), box, ref, work, Gl), VORO_OK);
+  bool open = false;
+  for (const CellFace &f : ref.faces) open |= f.nb < 0;
+  if (open) EXPECT_EQ(voronoi_cell(dim, xi, c.size(), c.xp(), box, ref, work, Gt), VORO_OK);
+  return open;
+}
+
 TEST(Voronoi, DeformedCellMatchesPlaneCuts)
 {
   const double Fs[2][9] = {{1.1, 0.25, -0.1, 0.05, 0.9, 0.2, 0.0, -0.15, 1.05},
@@ -375,8 +390,6 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
                        std::fabs(F[3 * a]) + std::fabs(F[3 * a + 1]) +
                            (dim == 3 ? std::fabs(F[3 * a + 2]) : 0.0));
       box *= 2.0 * half * 1.01;
-      double Gl[9], Gt[9];
-      for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half, Gl[k] = 0.5 * Gt[k];
       SmoothingWork work;
       int nsurface = 0;
       for (int i = 0; i < c.size(); ++i) {
@@ -385,12 +398,7 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
         ASSERT_EQ(voronoi_cell_deformed(dim, c.x[i].data(), c.size(), c.xp(), Finv, half, cell,
                                         work, &surface),
                   VORO_OK);
-        ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), box, ref, work, Gl), VORO_OK);
-        bool open = false;
-        for (const CellFace &f : ref.faces) open |= f.nb < 0;
-        if (open)
-          ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), box, ref, work, Gt),
-                    VORO_OK);
+        const bool open = plane_cut_cell(dim, c.x[i].data(), c, Finv, half, box, ref, work);
         EXPECT_EQ(surface, open) << "particle " << i;
         nsurface += surface;
         const double vol = std::pow(DX, dim);
@@ -428,6 +436,53 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
       EXPECT_GT(work.tight_early, nsurface / 2) << "dim " << dim;
       EXPECT_LE(work.tight_early, nsurface);
     }
+}
+
+// A ball (disc) cut from a perturbed lattice, F = I: where its surface runs diagonally, the loose
+// bound's face centres have neighbours in front of them, and a surface cell is found only after
+// the nearest cuts (at a point of a remaining bound face). Every path gives the plane-cut cell:
+// the same surface flag and volume, and closed faces.
+TEST(Voronoi, DeformedCellEarlyPathsMatchPlaneCuts)
+{
+  for (int dim : {2, 3}) {
+    const int nl = dim == 3 ? 9 : 15;
+    Cloud block = make_block(dim, nl, 2.2 * DX, 0.15, 91 + dim);
+    Cloud c = block;
+    c.x.clear();
+    const double mid = 0.5 * (nl - 1) * DX, rad = mid + 0.3 * DX;
+    for (const Vec3 &x : block.x) {
+      double r2 = 0.0;
+      for (int a = 0; a < dim; ++a) r2 += (x[a] - ORIGIN[a] - mid) * (x[a] - ORIGIN[a] - mid);
+      if (r2 < rad * rad) c.x.push_back(x);
+    }
+    const double Finv[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double half = 0.5 * DX, box = 2.0 * half * 1.01;
+    SmoothingWork work;
+    int nsurface = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      VoronoiCell cell, ref;
+      bool surface = false;
+      ASSERT_EQ(voronoi_cell_deformed(dim, c.x[i].data(), c.size(), c.xp(), Finv, half, cell, work,
+                                      &surface),
+                VORO_OK);
+      const bool open = plane_cut_cell(dim, c.x[i].data(), c, Finv, half, box, ref, work);
+      ASSERT_EQ(surface, open) << "dim " << dim << " particle " << i;
+      nsurface += surface;
+      EXPECT_NEAR(cell.volume, ref.volume, 1e-12 * std::pow(DX, dim)) << "particle " << i;
+      double amax = 0.0;
+      for (const CellFace &f : ref.faces)
+        amax = std::max(amax, std::sqrt(f.na[0] * f.na[0] + f.na[1] * f.na[1] + f.na[2] * f.na[2]));
+      double sum[3] = {0, 0, 0};
+      for (const CellFace &f : cell.faces)
+        for (int a = 0; a < 3; ++a) sum[a] += f.na[a];
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(sum[a], 0.0, 1e-12 * amax);
+    }
+    // both early paths taken (2D: 35 of the 40 surface cells before any cut, 5 after the
+    // nearest cuts; 3D: 139 and 23 of 162)
+    EXPECT_GT(work.tight_start, 0) << "dim " << dim;
+    EXPECT_GT(work.tight_early, work.tight_start) << "dim " << dim;
+    EXPECT_LE(work.tight_early, nsurface) << "dim " << dim;
+  }
 }
 
 // local_spacing: the mean distance to the 2 dim nearest points. A lattice compressed to 0.45 in
