@@ -307,7 +307,7 @@ namespace {
     if (!apply(nearp, 0, m0, st)) return st;
     if (!try_tight(m0, st)) return st;
     if (!apply(nearp, m0, nn, st) || nf == 0) return st;
-    if (!try_tight(nn, st)) return st;
+    if (m0 < nn && !try_tight(nn, st)) return st;
     // all planes below T are in: the rest (all >= T) can only cut if 2 rmax > sqrt(T)
     const double T2 = 4.0 * rmax2;
     if (T >= T2) return VORO_OK;
