@@ -126,7 +126,6 @@ namespace {
   }
 
   int cut_parallelepiped(int dim, const double *G, double bound, voro::voronoicell_neighbor &vc);
-  bool has_wall_face(int dim, const voro::voronoicell_neighbor &vc);
   bool wall_point(int dim, const voro::voronoicell_neighbor &vc, double q[3]);
 
   // A = sc x the inverse of Finv (2D: of its xy block, z kept), the map of voro++'s cube onto
@@ -274,7 +273,8 @@ namespace {
     // (round-off).
     auto try_tight = [&](int t0, int &st) {
       double q[3];
-      if (!Gt || *tight_done || !has_wall_face(dim, vc) || !wall_point(dim, vc, q)) return true;
+      // (no wall face: wall_point finds none)
+      if (!Gt || *tight_done || !wall_point(dim, vc, q)) return true;
       if (!free_point(q, t0)) return true;
       if (cut_parallelepiped(dim, Gt, 1.0 / ib, vc) != VORO_OK) {
         st = VORO_DEGENERATE;
@@ -640,10 +640,9 @@ namespace {
     SmoothingWork::VoroScratch &vs = *work.voro;
     voro::voronoicell_neighbor &vc = vs.vc;
 
-    // The loose parallelepiped (2h) is the unit cube mapped by A = (2h / box) F (2D: the xy
-    // block of F^-1 inverted, z kept): set up as voro++'s cube with its 8 vertices moved, which
-    // keeps the cube's edge tables and wall ids -1..-6 and spares the box + 6 plane cuts. A
-    // column sign flip maps the cube onto the same set, so det A > 0 keeps voro++'s orientation.
+    // The loose parallelepiped (2h) and the tight one (h) as voro++'s cube mapped by Am, At
+    // (cube_map): set up with its 8 vertices moved, which keeps the cube's edge tables and wall
+    // ids -1..-6 and spares the box + 6 plane cuts.
     double Am[9], At[9];
     if (!cube_map(dim, FinvL, 2.0 * half / box, Am) || !cube_map(dim, Finv, half / box, At))
       return VORO_BAD_INPUT;
