@@ -1,6 +1,6 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
-[--strain-end E] [--cfl C] [--reset-every N] [--platen-speed V] [--np N] --out DIR"""
+[--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
 import sys
@@ -28,7 +28,7 @@ def run(args):
     if args.spacing is not None:
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
-                     ("platen_speed", "speed")):
+                     ("platen_speed", "speed"), ("blend", "blend")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -138,6 +138,9 @@ def main(argv=None):
                    "symmetric model keeps its fixed step)")
     r.add_argument("--reset-every", type=int, default=None,
                    help="billet: fix gsph/reference every N of the GSPH runs (default 100)")
+    r.add_argument("--blend", type=int, default=None,
+                   help="billet: fix gsph/reference blend N of the updated kernel (fade each "
+                   "reset's force jump out over N steps; default 0 = off)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -152,7 +155,8 @@ def main(argv=None):
             p.error(f"the MACHDYN billet ({args.variant}) has sticking platens only, "
                     f"not --platen {args.platen}")
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
-                       "--reset-every": args.reset_every, "--platen-speed": args.platen_speed}
+                       "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
+                       "--blend": args.blend}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
@@ -169,6 +173,11 @@ def main(argv=None):
                 and billet.kernel_of(args.variant) != "updated"):
             p.error(f"--reset-every sets the updated kernel; {args.variant} does not reset "
                     "every N steps")
+        if args.blend is not None and (args.variant in ("tlsph", "ulsph")
+                                       or billet.kernel_of(args.variant) != "updated"):
+            p.error(f"--blend sets the updated kernel's resets; {args.variant} has none")
+        if args.blend is not None and args.blend < 0:
+            p.error(f"--blend must be >= 0 (0 = off), got {args.blend}")
         if args.reset_every is not None and args.reset_every < 0:
             p.error(f"--reset-every must be >= 0 (0 = never), got {args.reset_every}")
         if args.stabilizer and not hasattr(scene, "STABILIZERS"):

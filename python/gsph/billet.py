@@ -165,7 +165,7 @@ def initial_spacing(pts, dx, arrangement):
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
-          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED):
+          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -251,7 +251,7 @@ neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
 pair_style gsph cutfactor {cut}{stab}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {integ_cmd}
 {walls}
@@ -287,6 +287,7 @@ run 10000000
             # kernel's reset interval (total Lagrangian never resets, Eulerian every step)
             "cfl": cfl if gsph and platen != "symmetric" else None,
             "reset_every": every if gsph and kernel_of(variant) == "updated" else None,
+            "blend": blend if gsph and kernel_of(variant) == "updated" else None,
             "platen_speed": speed}
 
 

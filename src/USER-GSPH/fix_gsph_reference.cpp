@@ -16,6 +16,7 @@
 #include "neigh_request.h"
 #include "neighbor.h"
 #include "pair.h"
+#include "pair_gsph.h"
 #include "update.h"
 
 #include "gsph_build.h"
@@ -112,6 +113,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       shape_support = utils::numeric(FLERR, val, false, lmp);
       if (shape_support < 1.0)
         error->all(FLERR, iarg + 1, "Fix gsph/reference: shape/support must be >= 1, not {}", val);
+    } else if (kw == "blend") {
+      blend = utils::inumeric(FLERR, val, false, lmp);
+      if (blend < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: blend must be >= 0");
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -123,6 +127,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   }
   if (kernel_style == UPDATED && every == 0 && adaptive == 0.0)
     error->all(FLERR, "Fix gsph/reference: kernel updated needs every > 0 or adaptive > 0");
+  if (blend > 0 && kernel_style != UPDATED)
+    error->all(FLERR,
+               "Fix gsph/reference: blend needs kernel updated (the only kernel with resets "
+               "between steps)");
 
   restart_global = 1;
   restart_peratom = 1;
@@ -157,6 +165,8 @@ FixGSPHReference::~FixGSPHReference()
   memory->destroy(wvol);
   memory->destroy(r0);
   memory->destroy(nshape);
+  memory->destroy(dacc);
+  memory->destroy(fjump);
   memory->destroy(pindex);
   delete work;
 }
@@ -165,7 +175,7 @@ FixGSPHReference::~FixGSPHReference()
 
 int FixGSPHReference::setmask()
 {
-  return PRE_FORCE | POST_NEIGHBOR;
+  return PRE_FORCE | POST_NEIGHBOR | (blend > 0 ? PRE_REVERSE : 0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -257,8 +267,83 @@ void FixGSPHReference::pre_force(int)
   } else if (kernel_style == UPDATED) {
     bool due = (every > 0) && (update->ntimestep - last_reset >= every);
     if (adaptive > 0.0 && maxdev > adaptive) due = true;
-    if (due) reset_reference();
+    if (due && blend > 0)
+      blended_reset();
+    else if (due)
+      reset_reference();
   }
+}
+
+/* ----------------------------------------------------------------------
+   reset with the force jump kept: fjump = (force of the old reference, with what is left of
+   an earlier jump) - (force of the new one), both at the current positions, faded out by
+   pre_reverse over the next blend steps. A sudden jump kicks the patterns that the new
+   shape functions are built on (the sticking billet's crowded rows), and each reset would
+   feed them.
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::blended_reset()
+{
+  const int nlocal = atom->nlocal;
+  const double phi = blend_weight();
+  for (int i = 0; i < nlocal; i++)
+    for (int a = 0; a < 3; a++) fjump[i][a] *= phi;
+  // pre_force fixes before this one may have added forces already
+  const size_t nall3 = 3 * static_cast<size_t>(nlocal + atom->nghost);
+  double *f = atom->f[0];
+  buf_f.assign(f, f + nall3);
+  add_pair_forces(1.0);
+  reset_reference();
+  add_pair_forces(-1.0);
+  std::copy(buf_f.begin(), buf_f.end(), atom->f[0]);
+  blend_start = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   fjump += sign x the pair forces of the current reference at the current positions
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::add_pair_forces(double sign)
+{
+  const size_t nall3 = 3 * static_cast<size_t>(atom->nlocal + atom->nghost);
+  double *f = atom->f[0];
+  std::fill(f, f + nall3, 0.0);
+  static_cast<PairGSPH *>(force->pair)->compute_forces_only();
+  comm->reverse_comm();    // partner forces on ghosts belong to their owners
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int a = 0; a < 3; a++) fjump[i][a] += sign * f[3 * i + a];
+}
+
+/* ----------------------------------------------------------------------
+   weight of the last jump at this step: 1 at its reset, falling linearly to 0 after blend
+------------------------------------------------------------------------- */
+
+double FixGSPHReference::blend_weight() const
+{
+  if (blend_start < 0) return 0.0;
+  const bigint k = update->ntimestep - blend_start;
+  if (k < 0 || k >= blend) return 0.0;
+  return 1.0 - static_cast<double>(k) / blend;
+}
+
+/* ----------------------------------------------------------------------
+   a run's first forces (after a restart within a fade, too) carry the jump like any step's
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::setup_pre_reverse(int eflag, int vflag)
+{
+  pre_reverse(eflag, vflag);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::pre_reverse(int, int)
+{
+  const double phi = blend_weight();
+  if (phi == 0.0) return;
+  double **f = atom->f;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int a = 0; a < 3; a++) f[i][a] += phi * fjump[i][a];
 }
 
 /* ----------------------------------------------------------------------
@@ -937,7 +1022,7 @@ void FixGSPHReference::grow_partners(int newmax)
   bgrad = b2;
   pindex = i2;
   maxpartner = newmax;
-  maxexchange = 3 + (4 + store_shape) * maxpartner + NF + 3 * store_shape;
+  maxexchange = 3 + (4 + store_shape) * maxpartner + peratom_fixed();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -953,6 +1038,7 @@ void FixGSPHReference::grow_arrays(int nmax)
     memory->grow(dacc, nmax, 3, "gsph/reference:dacc");
   }
   memory->grow(facc, nmax, NF, "gsph/reference:facc");
+  if (blend > 0) memory->grow(fjump, nmax, 3, "gsph/reference:fjump");
   memory->grow(wvol, nmax, "gsph/reference:wvol");
   memory->grow(r0, nmax, "gsph/reference:r0");
   vector_atom = wvol;
@@ -975,6 +1061,7 @@ void FixGSPHReference::copy_arrays(int i, int j, int)
     memcpy(dacc[j], dacc[i], 3 * sizeof(double));
   }
   memcpy(facc[j], facc[i], NF * sizeof(double));
+  if (blend > 0) memcpy(fjump[j], fjump[i], 3 * sizeof(double));
   wvol[j] = wvol[i];
   r0[j] = r0[i];
 }
@@ -986,8 +1073,16 @@ void FixGSPHReference::set_arrays(int i)
   npartner[i] = 0;
   for (int k = 0; k < NF; k++) facc[i][k] = (k % 4 == 0) ? 1.0 : 0.0;
   wvol[i] = 0.0;
+  if (blend > 0) fjump[i][0] = fjump[i][1] = fjump[i][2] = 0.0;
   if (store_shape) dacc[i][0] = dacc[i][1] = dacc[i][2] = 0.0;
   r0[i] = -1.0;    // taken from the radius at the first build
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixGSPHReference::peratom_fixed() const
+{
+  return NF + 3 * store_shape + 3 * (blend > 0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1004,6 +1099,8 @@ int FixGSPHReference::pack_exchange(int i, double *buf)
     for (int k = 0; k < 3; k++) buf[m++] = dacc[i][k];
   }
   for (int k = 0; k < NF; k++) buf[m++] = facc[i][k];
+  if (blend > 0)
+    for (int k = 0; k < 3; k++) buf[m++] = fjump[i][k];
   buf[m++] = wvol[i];
   buf[m++] = r0[i];
   return m;
@@ -1024,6 +1121,8 @@ int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
     for (int k = 0; k < 3; k++) dacc[nlocal][k] = buf[m++];
   }
   for (int k = 0; k < NF; k++) facc[nlocal][k] = buf[m++];
+  if (blend > 0)
+    for (int k = 0; k < 3; k++) fjump[nlocal][k] = buf[m++];
   wvol[nlocal] = buf[m++];
   r0[nlocal] = buf[m++];
   return m;
@@ -1052,14 +1151,14 @@ void FixGSPHReference::unpack_restart(int nlocal, int nth)
 
 int FixGSPHReference::size_restart(int i)
 {
-  return 4 + (4 + store_shape) * npartner[i] + NF + 3 * store_shape;
+  return 4 + (4 + store_shape) * npartner[i] + peratom_fixed();
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGSPHReference::maxsize_restart()
 {
-  return 4 + (4 + store_shape) * maxpartner + NF + 3 * store_shape;
+  return 4 + (4 + store_shape) * maxpartner + peratom_fixed();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1067,12 +1166,12 @@ int FixGSPHReference::maxsize_restart()
 void FixGSPHReference::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    double buf[5] = {static_cast<double>(built), static_cast<double>(last_reset),
-                     static_cast<double>(maxpartner), static_cast<double>(nresets),
-                     static_cast<double>(kernel_style)};
-    int size = 5 * sizeof(double);
+    double buf[6] = {static_cast<double>(built),        static_cast<double>(last_reset),
+                     static_cast<double>(maxpartner),   static_cast<double>(nresets),
+                     static_cast<double>(kernel_style), static_cast<double>(blend_start)};
+    int size = 6 * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(buf, sizeof(double), 5, fp);
+    fwrite(buf, sizeof(double), 6, fp);
   }
 }
 
@@ -1088,6 +1187,7 @@ void FixGSPHReference::restart(char *buf)
   if (static_cast<int>(list_[4]) != kernel_style)
     error->all(FLERR, "Fix gsph/reference: restart was written with a different kernel");
   if (mp > maxpartner) grow_partners(mp);
+  blend_start = static_cast<bigint>(list_[5]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1138,5 +1238,5 @@ double FixGSPHReference::memory_usage()
   const double nmax = atom->nmax;
   return nmax *
       (sizeof(int) + maxpartner * (sizeof(tagint) + sizeof(int) + 3 * sizeof(double)) +
-       (NF + 1) * sizeof(double));
+       (NF + 1 + 3 * (blend > 0)) * sizeof(double));
 }

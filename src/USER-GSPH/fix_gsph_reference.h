@@ -41,6 +41,8 @@ class FixGSPHReference : public Fix {
   void setup_pre_force(int) override;
   void post_neighbor() override;
   void pre_force(int) override;
+  void setup_pre_reverse(int, int) override;
+  void pre_reverse(int, int) override;
 
   double memory_usage() override;
   void grow_arrays(int) override;
@@ -91,6 +93,10 @@ class FixGSPHReference : public Fix {
   double shape_support;    // ... over the support radii scaled by this
   double **nshape;
   double **dacc;                  // non-affine deviation carried over resets (stabilization)
+  int blend = 0;                  // steps over which a reset's force jump fades out (0: off)
+  bigint blend_start = -1;        // step of the last blended reset (-1: none)
+  double **fjump = nullptr;       // force of the old reference minus the new one's there
+  std::vector<double> buf_f;      // atom->f kept while blend evaluates the pair forces
   double prune_tol;               // drop partners with |B_IJ| below this fraction of the largest
   double spacing_factor = 1.0;    // surface-cell test: loose bound >= this x local spacing
   double cell_ratio = 1.0;        // sum of cell volumes / sum of particle volumes at the last build
@@ -125,6 +131,10 @@ class FixGSPHReference : public Fix {
   int comp_nall = -1;
 
   void reset_reference();
+  void blended_reset();
+  double blend_weight() const;
+  void add_pair_forces(double);
+  int peratom_fixed() const;    // exchanged doubles per atom besides its partner rows
   void build();
   void check_atoms();
   void support_extents(int);

@@ -25,6 +25,7 @@
 #include "gsph_tensor.h"
 #include "gsph_version.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -111,18 +112,31 @@ void PairGSPH::compute(int eflag, int vflag)
     const double *nsh = stab_on ? ref->nshape[i] : nullptr;
     GSPH::gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
     mul3(Fr, facc[i], Ft);
-    const int bad =
-        mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
-                           reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, mat->history(i),
-                           &epsp[i], &epsp_rate[i], mat->heat ? &temperature[i] : nullptr,
-                           reinterpret_cast<double(*)[6]>(sig), &psi, nullptr);
+    // without commit the model updates copies of the particle's state
+    double *hist = mat->history(i);
+    double ep = epsp[i], epr = epsp_rate[i], temp = temperature[i];
+    if (!commit && hist) {
+      const int nh = mat->model->nhistory();
+      if (static_cast<int>(hist_dry.size()) < nh) hist_dry.resize(nh);
+      std::copy(hist, hist + nh, hist_dry.begin());
+      hist = hist_dry.data();
+    }
+    const int bad = mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
+                                       reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, hist,
+                                       &ep, &epr, mat->heat ? &temp : nullptr,
+                                       reinterpret_cast<double(*)[6]>(sig), &psi, nullptr);
     const double Jr = det3(Fr);
     if (bad >= 0 || !(Jr > 0.0))
       error->one(FLERR,
                  "Pair gsph: atom {} has det(F) = {} (relative {}): the particle is inverted",
                  atom->tag[i], det3(Ft), Jr);
-    for (int k = 0; k < NF; k++) defgrad[i][k] = Ft[k];
-    for (int k = 0; k < 6; k++) stress[i][k] = sig[k];
+    if (commit) {
+      epsp[i] = ep;
+      epsp_rate[i] = epr;
+      temperature[i] = temp;
+      for (int k = 0; k < NF; k++) defgrad[i][k] = Ft[k];
+      for (int k = 0; k < 6; k++) stress[i][k] = sig[k];
+    }
 
     // first Piola-Kirchhoff stress w.r.t. the current reference: P = Jr sigma Fr^-T
     double Ci[NF];    // Fr^-T, row-major
@@ -174,6 +188,7 @@ void PairGSPH::compute(int eflag, int vflag)
     GSPH::scatter_any(dim, stab_on, np, pindex[i], bgrad[i], nsh, ff, P, kk, d);
 
     // bookkeeping: density, energies, stable step, distortion since the reset
+    if (!commit) continue;
     const double vcur = Jr * vfrac[i];
     rho[i] = rmass[i] / vcur;
     if (eflag) {
@@ -190,6 +205,7 @@ void PairGSPH::compute(int eflag, int vflag)
 
   if (eflag_global) eng_vdwl += eng_stab;
   eng_stab = 0.0;
+  if (!commit) return;
   dt_stable = dtmin;
   if (ref->adaptive > 0.0)
     MPI_Allreduce(&maxdev, &ref->maxdev, 1, MPI_DOUBLE, MPI_MAX, world);
@@ -197,6 +213,19 @@ void PairGSPH::compute(int eflag, int vflag)
     ref->maxdev = maxdev;
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   the forces of the current reference at the current positions, with the particles' state
+   (F, stress, history, density, stable step) left as it was: fix gsph/reference blend
+   compares the forces of two references at the same positions
+------------------------------------------------------------------------- */
+
+void PairGSPH::compute_forces_only()
+{
+  commit = false;
+  compute(0, 0);
+  commit = true;
 }
 
 /* ---------------------------------------------------------------------- */

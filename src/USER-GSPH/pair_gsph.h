@@ -38,6 +38,8 @@ class PairGSPH : public Pair {
   double memory_usage() override;
 
   double stable_dt() const { return dt_stable; }    // min over local particles of size / c
+  // the forces alone (into atom->f, ghosts included): no particle state is written
+  void compute_forces_only();
 
  protected:
   double cutfactor, stab, visc_q1, visc_q2, cut_global, rmax;
@@ -45,7 +47,9 @@ class PairGSPH : public Pair {
   class FixGSPHReference *ref;
   std::vector<class FixGSPHMaterial *> materials;
   double dt_stable, eng_stab;
-  bool stab_smallest;    // stabilize/length smallest (else volume)
+  bool stab_smallest;              // stabilize/length smallest (else volume)
+  bool commit = true;              // write stresses, F, history (false: compute_forces_only)
+  std::vector<double> hist_dry;    // a particle's history while !commit
 
   void allocate();
   void prefetch_rows(int, int, bool) const;

@@ -47,10 +47,13 @@ def scene(procs, pair="gsph", refopt=""):
     return SCENE.format(procs=procs, material=MATERIAL, pair=pair, refopt=refopt)
 
 
-# the default, and the quadratic stabilizer (its partners reach 1.5 supports: ghosts too)
+# the default, and the quadratic stabilizer (its partners reach 1.5 supports: ghosts too),
+# also with blended resets (their force jumps migrate with the atoms)
 @pytest.mark.parametrize("np_,pair,refopt",
                          [(2, "gsph", ""),
-                          (2, "gsph stabilize 1 stabilize/length smallest", " shape quadratic")])
+                          (2, "gsph stabilize 1 stabilize/length smallest", " shape quadratic"),
+                          (2, "gsph stabilize 1 stabilize/length smallest",
+                           " shape quadratic blend 15")])
 def test_two_ranks_match_serial_after_migration(tmp_path, np_, pair, refopt):
     for tag, procs, nranks in (("serial", "1 1 1", 1), ("mpi", f"{np_} 1 1", np_)):
         work = tmp_path / tag
@@ -80,11 +83,14 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
 # velocity of velocity Verlet, the restarted run's setup with the full-step one, so the two runs
 # part at round-off times the viscous share of the force (measured: positions 5e-10, stresses
 # 2e-6 relative, as stress = modulus x strain amplifies position differences by E h / sigma).
+# With blend 15 the restart at step 130 falls within the fade of the reset at 120.
 @pytest.mark.parametrize("pair,tol,tol_fields,shape",
                          [("gsph stabilize 0.1 weight volume", 1e-12, 1e-10, "yes"),
                           ("gsph stabilize 0.1 viscosity 0.2 0.5", 1e-8, 1e-5, "yes"),
                           ("gsph stabilize 1 stabilize/length smallest weight volume", 1e-12,
-                           1e-10, "quadratic")])
+                           1e-10, "quadratic"),
+                          ("gsph stabilize 1 stabilize/length smallest", 1e-12, 1e-10,
+                           "quadratic blend 15")])
 def test_restart_continues_exactly(tmp_path, pair, tol, tol_fields, shape):
     full = tmp_path / "full"
     split = tmp_path / "split"

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Sticking billet with and without fix gsph/reference blend (the force jump of each reset
+# faded out over N steps): the strain at which the indicator trips, where (the particle of
+# the least ratio, initial position in units of L), and the mean distance from the finite
+# elements at 0.5 / 0.6 / 0.7 (initial spacings), at the three resolutions and both
+# arrangements; on the medium structured billet also blend over 25 / 100 steps and with
+# resets every 50 / 200 steps. Two runs at a time, about 15 min on 2 cores.
+# Usage: tools/study_billet_blend.sh [OUTDIR]   (default results/billet-blend)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/.venv/gsph-env.sh"
+PY="$ROOT/.venv/bin/python"
+OUT="${1:-$ROOT/results/billet-blend}"
+mkdir -p "$OUT"
+run() {
+  local name=$1
+  shift
+  [[ -f $OUT/$name/summary.json ]] && return 0
+  (cd "$ROOT" && "$PY" -m gsph run billet --variant updated "$@" --out "$OUT/$name" \
+    > "$OUT/$name.txt" 2>&1)
+}
+for res in coarse medium fine; do
+  for arr in structured unstructured; do
+    run "$arr-$res-off" --resolution $res --arrangement $arr &
+    run "$arr-$res" --resolution $res --arrangement $arr --blend 50
+    wait
+  done
+done
+run m-blend25 --resolution medium --blend 25 &
+run m-blend100 --resolution medium --blend 100; wait
+run m-e50-blend50 --resolution medium --reset-every 50 --blend 50 &
+run m-e200-blend100 --resolution medium --reset-every 200 --blend 100; wait
+run m-e50-off --resolution medium --reset-every 50 &
+run m-e200-off --resolution medium --reset-every 200; wait
+{
+  echo "| run | resolution | arrangement | reset every | blend | trip | least ratio at (X, Y) / L | distance from FE at 0.5 / 0.6 / 0.7 | steps | loop s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|"
+  for s in "$OUT"/*/summary.json; do
+    "$PY" - "$s" <<'PYEOF'
+import json, sys
+from pathlib import Path
+s = json.loads(Path(sys.argv[1]).read_text())
+L = 2.54
+trip = f"{s['unstable_at']:.3f}" if s["unstable_at"] is not None else "none"
+lr = s.get("least_ratio") or {}
+where = f"({lr['X'] / L:.2f}, {lr['Y'] / L:.2f})" if lr else "-"
+fe = {round(r[0], 2): r[1] for r in s.get("fe_position_error", [])}
+dist = " / ".join(f"{fe[e]:.2f}" if e in fe else "-" for e in (0.5, 0.6, 0.7))
+print(f"| {Path(sys.argv[1]).parent.name} | {s['resolution']} | {s['arrangement']} "
+      f"| {s['reset_every']} | {s.get('blend') or 0} | {trip} | {where} | {dist} "
+      f"| {s['steps']} | {s['loop_s']:.1f} |")
+PYEOF
+  done
+} > "$OUT/table.md"
+cat "$OUT/table.md"
