@@ -203,6 +203,24 @@ def test_strain_end_stops_the_run_there(tmp_path):
     assert [round(e, 2) for e, *_ in s["fe_position_error"]] == [0.1]
 
 
+def test_blend_carries_the_medium_billet_further(medium_stick, tmp_path):
+    """--blend 50 (fix gsph/reference blend: each reset's force jump faded out over 50 steps)
+    takes the medium sticking billet past the default's trip (measured 0.735 against 0.716: the
+    rows of the squeezed centre no longer get kicked at every reset, and it trips on the free
+    side instead); --blend is refused for kernels without resets and for MACHDYN."""
+    s = run_billet(tmp_path / "b", "--resolution", "medium", "--blend", "50")
+    base = json.loads((medium_stick / "summary.json").read_text())
+    assert s["blend"] == 50 and base["blend"] == 0
+    assert " blend 50" in (tmp_path / "b" / "in.billet").read_text()
+    assert s["max_stable_strain"] > 0.725
+    assert s["unstable_at"] > base["unstable_at"] + 0.01
+    for variant in ("total", "tlsph"):
+        r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,
+                            "--blend", "50", "--out", str(tmp_path / "x")], cwd=ROOT,
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and "--blend" in r.stderr, r.stderr
+
+
 def test_cfl_and_reset_every_reach_the_run(tmp_path):
     """--cfl C and --reset-every N set the GSPH billet's fix gsph/integrate cfl and fix
     gsph/reference every: the run takes 1.5x the steps to the same strain at CFL 0.2 as at the
