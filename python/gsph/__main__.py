@@ -28,7 +28,7 @@ def run(args):
     if args.spacing is not None:
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
-                     ("platen_speed", "speed"), ("blend", "blend")):
+                     ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -141,6 +141,10 @@ def main(argv=None):
     r.add_argument("--blend", type=int, default=None,
                    help="billet: fix gsph/reference blend N of the updated kernel (fade each "
                    "reset's force jump out over N steps; default 0 = off)")
+    r.add_argument("--wall-hold", choices=["face", "centre"], default=None,
+                   help="billet, sticking GSPH runs: fix gsph/wall hold (default face: the "
+                   "platen planes half a spacing beyond the end rows, which they hold by their "
+                   "faces; centre: the planes through the end rows' centres, clipping the cells)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -156,7 +160,7 @@ def main(argv=None):
                     f"not --platen {args.platen}")
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
-                       "--blend": args.blend}
+                       "--blend": args.blend, "--wall-hold": args.wall_hold}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
@@ -176,6 +180,9 @@ def main(argv=None):
         if args.blend is not None and (args.variant in ("tlsph", "ulsph")
                                        or billet.kernel_of(args.variant) != "updated"):
             p.error(f"--blend sets the updated kernel's resets; {args.variant} has none")
+        if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
+                                           or args.platen not in (None, "stick")):
+            p.error("--wall-hold sets the sticking platens of the GSPH runs")
         if args.blend is not None and args.blend < 0:
             p.error(f"--blend must be >= 0 (0 = off), got {args.blend}")
         if args.reset_every is not None and args.reset_every < 0:

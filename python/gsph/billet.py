@@ -165,7 +165,7 @@ def initial_spacing(pts, dx, arrangement):
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
-          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0):
+          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face"):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -179,6 +179,11 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     # planes, which is exact for the homogeneous frictionless solution.
     pts, ny, shift = particles(n, arrangement, platen)
     wall_lo, wall_hi = 0.0 - shift, L + shift    # +0.0, not -0.0, without a shift
+    # hold centre (sticking): the platen planes through the end rows' centres, which they hold,
+    # bound the body there and clip the cells (the end rows keep the half inside the billet)
+    centre = hold == "centre" and platen == "stick"
+    if centre:
+        wall_lo, wall_hi = 0.0, L
     vol = dx * dx
     R = support * dx
     s_nn = initial_spacing(pts, dx, arrangement)
@@ -222,10 +227,11 @@ variable force equal c_pv[2]*lx"""
             cut = 6.0
             # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
             # equilibrium (virial theorem) and free of the held rows' impulses
-            walls = f"""fix bot all gsph/wall y lo {wall_lo:.12g} vel {v} {platen}
-fix top all gsph/wall y hi {wall_hi:.12g} vel {-v} {platen}
+            hc = " hold centre" if centre else ""
+            walls = f"""fix bot all gsph/wall y lo {wall_lo:.12g} vel {v} {platen}{hc}
+fix top all gsph/wall y hi {wall_hi:.12g} vel {-v} {platen}{hc}
 compute pst all property/atom syy vol
-variable sv atom c_pst[1]*c_pst[2]
+variable sv atom c_pst[1]*{"f_ref" if centre else "c_pst[2]"}
 compute svs all reduce sum v_sv
 variable fvir equal -c_svs/(f_top[4]-f_bot[4])"""
             fcol = "$(f_top[2])"
@@ -288,6 +294,7 @@ run 10000000
             "cfl": cfl if gsph and platen != "symmetric" else None,
             "reset_every": every if gsph and kernel_of(variant) == "updated" else None,
             "blend": blend if gsph and kernel_of(variant) == "updated" else None,
+            "wall_hold": ("centre" if centre else "face") if gsph else None,
             "platen_speed": speed}
 
 

@@ -9,6 +9,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_gsph_wall.h"
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
@@ -201,6 +202,13 @@ void FixGSPHReference::init()
                "Fix gsph/reference: search radius {} exceeds the pair cutoff {}; raise pair_style "
                "gsph cutfactor above {}",
                cutlist, force->pair->cutforce, listfactor);
+
+  walls.clear();
+  for (auto *f : modify->get_fix_by_style("^gsph/wall")) {
+    auto *w = dynamic_cast<FixGSPHWall *>(f);
+    double n[3], c;
+    if (w && w->body_plane(n, c)) walls.push_back(w);
+  }
 
   // + skin: the entries kept at a reneighboring serve the resets until the next one (build())
   auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
@@ -696,6 +704,17 @@ double FixGSPHReference::scni_cell(int i, int n, double max_extent)
   double Finv[9];
   GSPH::inv3(Fa, Finv);
   GSPH::VoronoiCell &cell = buf_cell;
+  // walls that hold particle centres bound the body: their planes clip the cells within reach
+  // (a held particle keeps the half of its cell inside the body)
+  work->clip.clear();
+  for (auto *w : walls) {
+    double n[3], c;
+    w->body_plane(n, c);
+    const double *xi = atom->x[i];
+    const double dist = c - (n[0] * xi[0] + n[1] * xi[1] + n[2] * xi[2]);
+    if (dist >= atom->radius[i]) continue;
+    work->clip.insert(work->clip.end(), {n[0], n[1], n[2], dist});
+  }
   // optionally no thinner surface-cell test than the particles around are apart: F_acc can
   // be, after many resets at large distortion, and would clip interior cells
   const int status = GSPH::voronoi_cell_deformed(

@@ -92,7 +92,8 @@ class FixGSPHReference : public Fix {
   int shape_quadratic;     // shape values with the complete quadratic basis (else linear)
   double shape_support;    // ... over the support radii scaled by this
   double **nshape;
-  double **dacc;                  // non-affine deviation carried over resets (stabilization)
+  double **dacc;    // non-affine deviation carried over resets (stabilization)
+  std::vector<class FixGSPHWall *> walls;    // walls whose plane bounds the cells (hold centre)
   int blend = 0;                  // steps over which a reset's force jump fades out (0: off)
   bigint blend_start = -1;        // step of the last blended reset (-1: none)
   double **fjump = nullptr;       // force of the old reference minus the new one's there

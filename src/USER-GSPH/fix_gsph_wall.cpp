@@ -55,6 +55,16 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "stick") == 0) {
       stick = 1;
       iarg++;
+    } else if (strcmp(arg[iarg], "hold") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix gsph/wall hold", error);
+      if (strcmp(arg[iarg + 1], "centre") == 0)
+        hold_centre = true;
+      else if (strcmp(arg[iarg + 1], "face") == 0)
+        hold_centre = false;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/wall: hold must be centre or face, not {}",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "slip") == 0) {
       stick = 0;
       iarg++;
@@ -119,6 +129,17 @@ bool FixGSPHWall::on_wall(int i) const
   return side * (atom->x[i][dir] - pos) <= offset(i);
 }
 
+/* ---------------------------------------------------------------------- */
+
+bool FixGSPHWall::body_plane(double n[3], double &c) const
+{
+  if (!hold_centre) return false;
+  n[0] = n[1] = n[2] = 0.0;
+  n[dir] = -side;    // the body lies where side (x - pos) >= 0
+  c = -side * pos;
+  return true;
+}
+
 /* ----------------------------------------------------------------------
    a particle is a cell, not a point: its face towards the wall lies half the extent of its
    deformed initial cell (F times a cube of the initial spacing) from its centre, so the wall
@@ -128,6 +149,7 @@ bool FixGSPHWall::on_wall(int i) const
 
 double FixGSPHWall::offset(int i) const
 {
+  if (hold_centre) return 0.0;
   const double *F = atom->smd_data_9[i];
   const double Fa = fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) + fabs(F[3 * dir + 2]);
   const double J = GSPH::det3(F);

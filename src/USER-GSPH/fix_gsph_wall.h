@@ -44,8 +44,13 @@ class FixGSPHWall : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
 
+  // hold centre: the wall holds particle centres on its plane, which bounds the body there;
+  // the plane as the half-space n . x <= c of the body (false for hold face)
+  bool body_plane(double n[3], double &c) const;
+
  protected:
   int dir, side, stick;    // side = +1: body above a lo wall, -1: below a hi wall
+  bool hold_centre = false;
   double pos, vel;
   double fwall[3], fwall_all[3], fimp[3];
   int force_flag;

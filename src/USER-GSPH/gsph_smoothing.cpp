@@ -53,6 +53,7 @@ namespace {
   static constexpr double COINCIDENT_TOL = 1e-9;
   // voro++ ids of the initial box walls z = -1 / z = +1 (dropped in 2D).
   static constexpr int WALL_ZMIN = -5, WALL_ZMAX = -6;
+  static constexpr int CLIP_ID = -100;    // voro++ id of clip plane k: CLIP_ID - k
 }    // namespace
 
 struct SmoothingWork::VoroScratch {
@@ -117,7 +118,8 @@ namespace {
     const int p0 = vc.p;
     if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
     if (vc.p != p0) return true;
-    const double eps = 1.0e-9 * std::sqrt(d2);
+    // (d2 = 0: a clip plane through the generator, d its unit normal)
+    const double eps = 1.0e-9 * std::sqrt(d2 > 0.0 ? d2 : d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     int top;
     if (highest_vertex(vc, d, d2, top) <= eps) return true;
     vc.up = top;
@@ -390,10 +392,20 @@ namespace {
   // edge tables directly (the same face walk and order as face_vertices()/neighbors(), without
   // copying vertices, face lists and ids into vectors first). pts holds doubled coordinates;
   // the factors 1/2 and 1/4 are exact, so this is the arithmetic of halved coordinates.
-  int cell_geometry(int dim, const double xi[3], double bound, SmoothingWork::VoroScratch &vs,
+  int cell_geometry(int dim, const double xi[3], double bound, SmoothingWork &work,
                     VoronoiCell &cell)
   {
+    SmoothingWork::VoroScratch &vs = *work.voro;
     voro::voronoicell_neighbor &vc = vs.vc;
+    // clip planes (scaled frame: n . y <= s, s >= 0 so the generator stays in its cell; a
+    // generator on the plane gets the half of its cell on the body's side)
+    const int nclip = static_cast<int>(work.clip.size() / 4);
+    for (int k = 0; k < nclip; ++k) {
+      const double *pl = &work.clip[4 * k];
+      const double sk =
+          std::max(0.0, (pl[3] - (pl[0] * xi[0] + pl[1] * xi[1] + pl[2] * xi[2])) / bound);
+      if (!cut_plane(vc, pl, 2.0 * sk, CLIP_ID - k)) return VORO_DEGENERATE;
+    }
     const double *v = vc.pts;
     double r2max = 0.0;
     for (int i = 0; i < vc.p; ++i) {
@@ -474,8 +486,11 @@ namespace {
         double C[3];
         for (int c = 0; c < 3; ++c) C[c] = 0.5 * v0[c] + S[c] / (3.0 * wsum);
         if (dim == 2) C[2] = A[2] = 0.0;    // side faces: centroid at mid-height, normal in-plane
-        // the generator (origin) is strictly inside, so the outward normal has c.na > 0
-        const double sgn = (C[0] * A[0] + C[1] * A[1] + C[2] * A[2]) < 0.0 ? -1.0 : 1.0;
+        // the generator (origin) is strictly inside, so the outward normal has c.na > 0; a clip
+        // plane may pass through it, and its own normal is the outward one
+        const bool clipf = id <= CLIP_ID && id > CLIP_ID - nclip;
+        const double *cn = clipf ? &work.clip[4 * (CLIP_ID - id)] : C;
+        const double sgn = (cn[0] * A[0] + cn[1] * A[1] + cn[2] * A[2]) < 0.0 ? -1.0 : 1.0;
 
         CellFace face;
         for (int c = 0; c < 3; ++c) {
@@ -483,7 +498,7 @@ namespace {
           face.na[c] = sgn * A[c] * na_scale;
         }
         if (dim == 2) face.c[2] = xi[2];
-        face.nb = id >= 0 ? id : -1;
+        face.nb = id >= 0 ? id : (clipf ? -2 : -1);
         vol += (C[0] * face.na[0] + C[1] * face.na[1] + C[2] * face.na[2]) * bound;
         cell.faces.push_back(face);
       }
@@ -533,7 +548,7 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
   }
   st = cut_bisectors(dim, xi, n, xj, 1.0 / bound, rmax2, vs);
   if (st != VORO_OK) return st;
-  return cell_geometry(dim, xi, bound, vs, cell);
+  return cell_geometry(dim, xi, bound, work, cell);
 }
 
 int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], double bound,
@@ -548,7 +563,7 @@ namespace {
   bool touches_bound(const VoronoiCell &cell)
   {
     for (const CellFace &f : cell.faces)
-      if (f.nb < 0) return true;
+      if (f.nb == -1) return true;
     return false;
   }
 
@@ -657,7 +672,7 @@ namespace {
       ++work.tight_early;
       work.tight_start += tight_done == 1;
       if (surface) *surface = true;
-      return cell_geometry(dim, xi, box, vs, cell);
+      return cell_geometry(dim, xi, box, work, cell);
     }
     // Interior cells lie inside the loose parallelepiped; a cell that still touches it is on a
     // free surface and gets the tight one (h): the Voronoi cell within it is the loose cell cut
@@ -667,7 +682,7 @@ namespace {
       if (surface) *surface = true;
       if (cut_parallelepiped(dim, Gt, box, vc) != VORO_OK) return VORO_DEGENERATE;
     }
-    return cell_geometry(dim, xi, box, vs, cell);
+    return cell_geometry(dim, xi, box, work, cell);
   }
 }    // namespace
 

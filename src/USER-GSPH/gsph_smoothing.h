@@ -26,7 +26,8 @@ enum VoronoiStatus {
 struct CellFace {
   double c[3];     // face centroid (same frame as the generator passed to voronoi_cell)
   double na[3];    // outward normal * area (2D: outward normal * edge length, na[2] = 0)
-  int nb;          // index of the candidate node whose bisector made this face, -1 = box face
+  int nb;          // index of the candidate node whose bisector made this face, -1 = box face,
+                   // -2 = clip plane (SmoothingWork::clip)
 };
 
 struct VoronoiCell {
@@ -50,9 +51,13 @@ struct SmoothingWork {
   double rcond_min = 1e-10;    // MLS conditioning threshold used by scni/nodal_gradients
   double rcond_worst = 0;      // out: smallest MLS rcond seen by the last gradient call
   double bad_face_dist = 0;    // out: distance of the worst failing face centroid
-  long tight_early = 0;        // out: surface cells built within their tight bound early,
-  long tight_start = 0;        // ... of them known before any cut
-  struct VoroScratch;          // voro++ cell and face buffers (opaque, see .cpp)
+  // in: half-spaces n . x <= c (4 doubles each: unit normal n, c; the generator's frame) that
+  // clip every cell after its construction, e.g. a wall through held particles' centres;
+  // their faces get nb = -2 (a boundary of the body, not of the cell's bound)
+  std::vector<double> clip;
+  long tight_early = 0;    // out: surface cells built within their tight bound early,
+  long tight_start = 0;    // ... of them known before any cut
+  struct VoroScratch;      // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
   SmoothingWork();

@@ -221,6 +221,26 @@ def test_blend_carries_the_medium_billet_further(medium_stick, tmp_path):
         assert r.returncode != 0 and "--blend" in r.stderr, r.stderr
 
 
+def test_wall_hold_centre_clips_the_end_rows(tmp_path):
+    """--wall-hold centre: the sticking platens through the end rows' centres (fix gsph/wall
+    hold centre), whose planes cut the reference cells, so each end row keeps the half of its
+    cells inside the billet: the cells sum to 400 / 420 of the particle volumes at the start
+    (coarse: 2 x 20 half-cells), and the platens stand at y = 0 and L; refused for MACHDYN and
+    for frictionless platens."""
+    s = run_billet(tmp_path / "c", "--strain-end", "0.05", "--wall-hold", "centre")
+    assert s["wall_hold"] == "centre"
+    text = (tmp_path / "c" / "in.billet").read_text()
+    assert "gsph/wall y lo 0 vel 0.025 stick hold centre" in text
+    assert "gsph/wall y hi 2.54 vel -0.025 stick hold centre" in text
+    cells = read_table(tmp_path / "c" / "table.txt")["cells"]
+    assert cells[0] == pytest.approx(400.0 / 420.0, abs=1e-9)
+    for args in (["--variant", "tlsph"], ["--platen", "slip"]):
+        r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", *args, "--wall-hold",
+                            "centre", "--out", str(tmp_path / "x")], cwd=ROOT,
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and "--wall-hold" in r.stderr, r.stderr
+
+
 def test_cfl_and_reset_every_reach_the_run(tmp_path):
     """--cfl C and --reset-every N set the GSPH billet's fix gsph/integrate cfl and fix
     gsph/reference every: the run takes 1.5x the steps to the same strain at CFL 0.2 as at the

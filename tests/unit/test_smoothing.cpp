@@ -487,6 +487,57 @@ TEST(Voronoi, DeformedCellEarlyPathsMatchPlaneCuts)
 
 // local_spacing: the mean distance to the 2 dim nearest points. A lattice compressed to 0.45 in
 // y: 2 at 0.45 dx, 2 at 0.9 dx and (3D) 2 of the 4 at dx.
+// A wall that holds particle centres bounds the body through them (fix gsph/wall hold
+// centre): a clip plane through the bottom layer's centres leaves those cells their upper half,
+// with one face on the plane (nb = -2, outward normal -y), the others whole; the gradients of
+// the clipped cells stay linearly exact, and a generator just off the plane works too.
+TEST(Voronoi, ClipPlaneThroughHeldCentres)
+{
+  for (int dim : {2, 3}) {
+    Cloud c = make_block(dim, dim == 3 ? 6 : 10, 2.0 * DX);
+    SmoothingWork work;
+    work.clip = {0.0, -1.0, 0.0, -ORIGIN[1]};    // keep y >= ORIGIN[1]
+    const double full = std::pow(DX, dim), area = std::pow(DX, dim - 1);
+    std::vector<VoronoiCell> cells(c.size());
+    double total = 0.0;
+    for (int i = 0; i < c.size(); ++i) {
+      ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, cells[i], work),
+                VORO_OK);
+      total += cells[i].volume;
+      int nclip = 0;
+      for (const auto &f : cells[i].faces)
+        if (f.nb == -2) {
+          ++nclip;
+          EXPECT_NEAR(f.na[1], -area, 1e-12 * area);
+          EXPECT_NEAR(f.na[0], 0.0, 1e-15);
+          EXPECT_NEAR(f.c[1], ORIGIN[1], 1e-14);
+        }
+      const bool held = c.ijk[i][1] == 0;
+      EXPECT_EQ(nclip, held ? 1 : 0) << "cell " << i;
+      EXPECT_NEAR(cells[i].volume, held ? 0.5 * full : full, 1e-12 * full) << "cell " << i;
+    }
+    const int layer = dim == 3 ? c.n1 * c.n1 : c.n1;
+    EXPECT_NEAR(total, (c.size() - 0.5 * layer) * full, 1e-10 * full);
+    expect_linear_consistency(c, all_scni(c, cells));
+    expect_affine_patch(c, all_scni(c, cells));
+    // a held particle a little off the plane: the cell keeps what lies above the plane
+    c.x[lattice_index(c, 3, 0, dim == 3 ? 2 : 0)][1] += 1e-3 * DX;
+    VoronoiCell cell;
+    const int i = lattice_index(c, 3, 0, dim == 3 ? 2 : 0);
+    ASSERT_EQ(voronoi_cell(dim, c.x[i].data(), c.size(), c.xp(), 0.5 * DX, cell, work), VORO_OK);
+    // (about half: the cell reaches 1e-3 DX / 2 higher, its side faces tilt by 1e-3)
+    EXPECT_GT(cell.volume, 0.5 * full);
+    EXPECT_LT(cell.volume, 0.502 * full);
+    int nclip = 0;
+    for (const auto &f : cell.faces)
+      if (f.nb == -2) {
+        ++nclip;
+        EXPECT_NEAR(f.c[1], ORIGIN[1], 1e-14);
+      }
+    EXPECT_EQ(nclip, 1);
+  }
+}
+
 TEST(Voronoi, LocalSpacingOfCompressedLattice)
 {
   for (int dim : {2, 3}) {
