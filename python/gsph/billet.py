@@ -294,7 +294,8 @@ run 10000000
             "cfl": cfl if gsph and platen != "symmetric" else None,
             "reset_every": every if gsph and kernel_of(variant) == "updated" else None,
             "blend": blend if gsph and kernel_of(variant) == "updated" else None,
-            "wall_hold": ("centre" if centre else "face") if gsph else None,
+            "wall_hold": (("centre" if centre else "face") if gsph and platen != "symmetric"
+                          else None),
             "platen_speed": speed}
 
 
