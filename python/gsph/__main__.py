@@ -1,6 +1,7 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
-[--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--platen-speed V] [--np N] --out DIR"""
+[--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--wall-hold face|centre]
+[--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
 import sys

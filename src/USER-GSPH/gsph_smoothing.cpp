@@ -112,19 +112,25 @@ namespace {
   // stop short and report no cut (seen: half a cell left beyond a bounding plane, slivers of up
   // to 1e-3 beyond bisectors). A missed cut leaves the vertex count as it was, so only such
   // planes are checked: if a vertex is still above, the search is started there and the plane
-  // cut again. False if voro++ fails or the plane still does not cut.
-  bool cut_plane(voro::voronoicell_neighbor &vc, const double d[3], double d2, int id)
+  // cut again. False if voro++ fails or the plane still does not cut. eps: how far (times |d|)
+  // a vertex may stay above the plane.
+  bool cut_plane(voro::voronoicell_neighbor &vc, const double d[3], double d2, int id, double eps)
   {
     const int p0 = vc.p;
     if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
     if (vc.p != p0) return true;
-    // (d2 = 0: a clip plane through the generator, d its unit normal)
-    const double eps = 1.0e-9 * std::sqrt(d2 > 0.0 ? d2 : d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     int top;
     if (highest_vertex(vc, d, d2, top) <= eps) return true;
     vc.up = top;
     if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
     return highest_vertex(vc, d, d2, top) <= eps;
+  }
+
+  // a bisector, d = the neighbour's offset and d2 = |d|^2, or a plane of that form: 1e-9 of
+  // the scaled frame (times |d|)
+  bool cut_plane(voro::voronoicell_neighbor &vc, const double d[3], double d2, int id)
+  {
+    return cut_plane(vc, d, d2, id, 1.0e-9 * std::sqrt(d2));
   }
 
   int cut_parallelepiped(int dim, const double *G, double bound, voro::voronoicell_neighbor &vc);
@@ -404,7 +410,8 @@ namespace {
       const double *pl = &work.clip[4 * k];
       const double sk =
           std::max(0.0, (pl[3] - (pl[0] * xi[0] + pl[1] * xi[1] + pl[2] * xi[2])) / bound);
-      if (!cut_plane(vc, pl, 2.0 * sk, CLIP_ID - k)) return VORO_DEGENERATE;
+      // (a unit normal: the same 1e-9 of the frame, also for a plane through the generator)
+      if (!cut_plane(vc, pl, 2.0 * sk, CLIP_ID - k, 1.0e-9)) return VORO_DEGENERATE;
     }
     const double *v = vc.pts;
     double r2max = 0.0;
