@@ -1,11 +1,8 @@
 #!/usr/bin/env bash
 # Billet study: GSPH updated+SCNI (stabilized) at three resolutions, structured and
 # unstructured, plus the comparison variants at the coarse resolution. Results: results/billet/.
-set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/.venv/gsph-env.sh"
-PY="$ROOT/.venv/bin/python"
-OUT="${1:-$ROOT/results/billet}"
+source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
+study_init "${1:-}" results/billet
 for res in coarse medium fine; do
   for arr in structured unstructured; do
     "$PY" -m gsph run billet --resolution "$res" --arrangement "$arr" --out "$OUT/updated-$arr-$res"

@@ -7,19 +7,8 @@
 # the medium structured billet also blend over 25 / 100 steps and with resets every 50 / 200
 # steps. Two runs at a time, about 15 min on 2 cores.
 # Usage: tools/study_billet_blend.sh [OUTDIR]   (default results/billet-blend)
-set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/.venv/gsph-env.sh"
-PY="$ROOT/.venv/bin/python"
-OUT="${1:-$ROOT/results/billet-blend}"
-mkdir -p "$OUT"
-run() {
-  local name=$1
-  shift
-  [[ -f $OUT/$name/summary.json ]] && return 0
-  (cd "$ROOT" && "$PY" -m gsph run billet --variant updated "$@" --out "$OUT/$name" \
-    > "$OUT/$name.txt" 2>&1)
-}
+source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
+study_init "${1:-}" results/billet-blend
 for res in coarse medium fine; do
   for arr in structured unstructured; do
     run "$arr-$res-off" --resolution $res --arrangement $arr &

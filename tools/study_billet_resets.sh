@@ -5,18 +5,8 @@
 # unless the name says otherwise (c- coarse, f- fine, u unstructured). Two runs at a time,
 # about 15 min on 2 cores.
 # Usage: tools/study_billet_resets.sh [OUTDIR]   (default results/billet-resets)
-set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/.venv/gsph-env.sh"
-PY="$ROOT/.venv/bin/python"
-OUT="${1:-$ROOT/results/billet-resets}"
-mkdir -p "$OUT"
-run() {
-  local name=$1
-  shift
-  [[ -f $OUT/$name/summary.json ]] && return 0
-  (cd "$ROOT" && "$PY" -m gsph run billet "$@" --out "$OUT/$name" > "$OUT/$name.txt" 2>&1)
-}
+source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
+study_init "${1:-}" results/billet-resets
 run m-default --resolution medium & run m-cfl0.15 --resolution medium --cfl 0.15; wait
 run m-cfl0.1 --resolution medium --cfl 0.1 &
 run m-cfl0.1-e300 --resolution medium --cfl 0.1 --reset-every 300; wait

@@ -3,12 +3,8 @@
 # run gets before the indicator trips and against the platen force's error, with the
 # finite-element reference (mean of fvir / FE over strains 0.05-0.145). About 15 min on 2 cores.
 # Usage: tools/study_billet_stabilize.sh [OUTDIR]   (default results/billet-stabilize)
-set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/.venv/gsph-env.sh"
-PY="$ROOT/.venv/bin/python"
-OUT="${1:-$ROOT/results/billet-stabilize}"
-mkdir -p "$OUT"
+source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
+study_init "${1:-}" results/billet-stabilize
 for st in quadratic linear; do
   for res in coarse medium fine; do
     for a in 0.3 1.0 2.0 4.0; do

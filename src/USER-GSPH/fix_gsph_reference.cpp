@@ -206,8 +206,7 @@ void FixGSPHReference::init()
   walls.clear();
   for (auto *f : modify->get_fix_by_style("^gsph/wall")) {
     auto *w = dynamic_cast<FixGSPHWall *>(f);
-    double n[3], c;
-    if (w && w->body_plane(n, c)) walls.push_back(w);
+    if (w && w->holds_centre()) walls.push_back(w);
   }
 
   // + skin: the entries kept at a reneighboring serve the resets until the next one (build())

@@ -44,8 +44,9 @@ class FixGSPHWall : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
 
-  // hold centre: the wall holds particle centres on its plane, which bounds the body there;
-  // the plane as the half-space n . x <= c of the body (false for hold face)
+  // hold centre: the wall holds particle centres on its plane, which bounds the body there
+  bool holds_centre() const { return hold_centre; }
+  // that plane as the half-space n . x <= c of the body (false for hold face)
   bool body_plane(double n[3], double &c) const;
 
  protected:
