@@ -3,9 +3,10 @@
 # faded out over N steps): the strain at which the indicator trips, where (the particle of
 # the least ratio, initial position in units of L), and the mean distance from the finite
 # elements at 0.5 / 0.6 / 0.7 (initial spacings), at the three resolutions and both
-# arrangements, also with the platens through the end rows' centres (--wall-hold centre); on
-# the medium structured billet also blend over 25 / 100 steps and with resets every 50 / 200
-# steps. Two runs at a time, about 15 min on 2 cores.
+# arrangements, also with the platens through the end rows' centres (--wall-hold centre), and
+# with those and the particles' volumes as quadrature weights (--weight volume); on the medium
+# structured billet also blend over 25 / 100 steps and with resets every 50 / 200 steps. Two
+# runs at a time, about 20 min on 2 cores.
 # Usage: tools/study_billet_blend.sh [OUTDIR]   (default results/billet-blend)
 source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
 study_init "${1:-}" results/billet-blend
@@ -23,6 +24,14 @@ for res in coarse medium fine; do
     --wall-hold centre
   wait
 done
+# the particles' own volumes as quadrature weights (--weight volume), with blend and hold centre
+for res in coarse medium fine; do
+  run "structured-$res-centre-volume" --resolution $res --blend 50 --wall-hold centre \
+    --weight volume &
+  run "unstructured-$res-centre-volume" --resolution $res --arrangement unstructured \
+    --blend 50 --wall-hold centre --weight volume
+  wait
+done
 run m-blend25 --resolution medium --blend 25 &
 run m-blend100 --resolution medium --blend 100; wait
 run m-e50-blend50 --resolution medium --reset-every 50 --blend 50 &
@@ -30,8 +39,8 @@ run m-e200-blend100 --resolution medium --reset-every 200 --blend 100; wait
 run m-e50-off --resolution medium --reset-every 50 &
 run m-e200-off --resolution medium --reset-every 200; wait
 {
-  echo "| run | resolution | arrangement | reset every | blend | wall hold | trip | least ratio at (X, Y) / L | distance from FE at 0.5 / 0.6 / 0.7 | steps | loop s |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| run | resolution | arrangement | reset every | blend | wall hold | weight | trip | least ratio at (X, Y) / L | distance from FE at 0.5 / 0.6 / 0.7 | steps | loop s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
   for s in "$OUT"/*/summary.json; do
     "$PY" - "$s" <<'PYEOF'
 import json, sys
@@ -44,7 +53,8 @@ where = f"({lr['X'] / L:.2f}, {lr['Y'] / L:.2f})" if lr else "-"
 fe = {round(r[0], 2): r[1] for r in s.get("fe_position_error", [])}
 dist = " / ".join(f"{fe[e]:.2f}" if e in fe else "-" for e in (0.5, 0.6, 0.7))
 print(f"| {Path(sys.argv[1]).parent.name} | {s['resolution']} | {s['arrangement']} "
-      f"| {s['reset_every']} | {s.get('blend') or 0} | {s.get('wall_hold') or 'face'} | {trip} "
+      f"| {s['reset_every']} | {s.get('blend') or 0} | {s.get('wall_hold') or 'face'} "
+      f"| {s.get('weight') or 'cell'} | {trip} "
       f"| {where} | {dist} "
       f"| {s['steps']} | {s['loop_s']:.1f} |")
 PYEOF

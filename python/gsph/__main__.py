@@ -1,6 +1,7 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
 [--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--wall-hold face|centre]
+[--weight cell|volume]
 [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
@@ -29,7 +30,8 @@ def run(args):
     if args.spacing is not None:
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
-                     ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold")):
+                     ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold"),
+                     ("weight", "weight")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -146,6 +148,9 @@ def main(argv=None):
                    help="billet, sticking GSPH runs: fix gsph/wall hold (default face: the "
                    "platen planes half a spacing beyond the end rows, which they hold by their "
                    "faces; centre: the planes through the end rows' centres, clipping the cells)")
+    r.add_argument("--weight", choices=["cell", "volume"], default=None,
+                   help="billet, GSPH runs: pair_style gsph weight (default cell: the reference "
+                   "cells as quadrature weights; volume: the particles' own volumes)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -161,7 +166,8 @@ def main(argv=None):
                     f"not --platen {args.platen}")
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
-                       "--blend": args.blend, "--wall-hold": args.wall_hold}
+                       "--blend": args.blend, "--wall-hold": args.wall_hold,
+                       "--weight": args.weight}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
@@ -184,6 +190,8 @@ def main(argv=None):
         if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
                                            or args.platen not in (None, "stick")):
             p.error("--wall-hold sets the sticking platens of the GSPH runs")
+        if args.weight is not None and args.variant in ("tlsph", "ulsph"):
+            p.error(f"--weight sets pair_style gsph, not {args.variant}")
         if args.blend is not None and args.blend < 0:
             p.error(f"--blend must be >= 0 (0 = off), got {args.blend}")
         if args.reset_every is not None and args.reset_every < 0:

@@ -165,7 +165,8 @@ def initial_spacing(pts, dx, arrangement):
 
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
-          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face"):
+          stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face",
+          weight="cell"):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -231,7 +232,7 @@ variable force equal c_pv[2]*lx"""
             walls = f"""fix bot all gsph/wall y lo {wall_lo:.12g} vel {v} {platen}{hc}
 fix top all gsph/wall y hi {wall_hi:.12g} vel {-v} {platen}{hc}
 compute pst all property/atom syy vol
-variable sv atom c_pst[1]*{"f_ref" if centre else "c_pst[2]"}
+variable sv atom c_pst[1]*{"f_ref" if centre and weight == "cell" else "c_pst[2]"}
 compute svs all reduce sum v_sv
 variable fvir equal -c_svs/(f_top[4]-f_bot[4])"""
             fcol = "$(f_top[2])"
@@ -255,7 +256,7 @@ atom_modify map array
 neighbor {0.3 * R:.9g} bin
 neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
-pair_style gsph cutfactor {cut}{stab}
+pair_style gsph cutfactor {cut}{stab}{" weight volume" if weight == "volume" else ""}
 pair_coeff * *
 fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
@@ -296,6 +297,7 @@ run 10000000
             "blend": blend if gsph and kernel_of(variant) == "updated" else None,
             "wall_hold": (("centre" if centre else "face") if gsph and platen != "symmetric"
                           else None),
+            "weight": weight if gsph else None,
             "platen_speed": speed}
 
 

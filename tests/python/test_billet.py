@@ -241,6 +241,33 @@ def test_wall_hold_centre_clips_the_end_rows(tmp_path):
         assert r.returncode != 0 and "--wall-hold" in r.stderr, r.stderr
 
 
+def test_weight_volume_counts_the_held_half_cells_in_full(tmp_path):
+    """--weight volume (pair_style gsph weight volume): the particles' own volumes as
+    quadrature weights. With the platens through the end rows' centres (--wall-hold centre)
+    the held rows then count in full, though half of each of their cells lies in the platen,
+    and the coarse billet is stiffer than with the cells as weights: the wall reaction over
+    strains 0.15-0.3, against the finite elements with contact, measured 1.057 against 0.983
+    (the force from the stresses, fvir, which sums the same weights: 1.078 against 0.996).
+    Refused for MACHDYN."""
+    ref = _fe(contact=True)[0][:, :2]
+    ratios = {}
+    for w in ("cell", "volume"):
+        s = run_billet(tmp_path / w, "--strain-end", "0.3", "--wall-hold", "centre",
+                       "--weight", w)
+        assert s["weight"] == w
+        text = (tmp_path / w / "in.billet").read_text()
+        assert (" weight volume" in text) == (w == "volume")
+        assert ("c_pst[1]*c_pst[2]" in text) == (w == "volume")
+        ratios[w] = _mean_ratios(tmp_path / w, ref, 0.15, 0.3, min_rows=15)
+    assert abs(ratios["cell"][0] - 1.0) < 0.03, ratios
+    assert ratios["volume"][0] > ratios["cell"][0] + 0.04, ratios
+    assert ratios["volume"][1] > ratios["cell"][1] + 0.04, ratios
+    r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", "tlsph",
+                        "--weight", "volume", "--out", str(tmp_path / "x")], cwd=ROOT,
+                       capture_output=True, text=True)
+    assert r.returncode != 0 and "--weight" in r.stderr, r.stderr
+
+
 def test_cfl_and_reset_every_reach_the_run(tmp_path):
     """--cfl C and --reset-every N set the GSPH billet's fix gsph/integrate cfl and fix
     gsph/reference every: the run takes 1.5x the steps to the same strain at CFL 0.2 as at the
