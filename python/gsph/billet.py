@@ -193,6 +193,8 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     gap0 = L
     if not speed > 0.0:
         raise ValueError(f"billet: the platens' closing speed must be > 0, not {speed}")
+    if weight not in ("cell", "volume"):
+        raise ValueError(f"billet: the quadrature weight must be cell or volume, not {weight}")
     v = 0.5 * speed
     common = f"""
 variable t equal time
