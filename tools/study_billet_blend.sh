@@ -17,20 +17,18 @@ for res in coarse medium fine; do
     wait
   done
 done
-# with the platens through the end rows' centres, clipping the cells (--wall-hold centre)
-for res in coarse medium fine; do
-  run "structured-$res-centre" --resolution $res --blend 50 --wall-hold centre &
-  run "unstructured-$res-centre" --resolution $res --arrangement unstructured --blend 50 \
-    --wall-hold centre
-  wait
-done
-# the particles' own volumes as quadrature weights (--weight volume), with blend and hold centre
-for res in coarse medium fine; do
-  run "structured-$res-centre-volume" --resolution $res --blend 50 --wall-hold centre \
-    --weight volume &
-  run "unstructured-$res-centre-volume" --resolution $res --arrangement unstructured \
-    --blend 50 --wall-hold centre --weight volume
-  wait
+# with the platens through the end rows' centres, clipping the cells (--wall-hold centre), with
+# the cells (names ...-centre) and the particles' own volumes (...-centre-volume) as weights
+for w in cell volume; do
+  sfx=""
+  [[ $w == volume ]] && sfx="-volume"
+  for res in coarse medium fine; do
+    run "structured-$res-centre$sfx" --resolution $res --blend 50 --wall-hold centre \
+      --weight $w &
+    run "unstructured-$res-centre$sfx" --resolution $res --arrangement unstructured \
+      --blend 50 --wall-hold centre --weight $w
+    wait
+  done
 done
 run m-blend25 --resolution medium --blend 25 &
 run m-blend100 --resolution medium --blend 100; wait
