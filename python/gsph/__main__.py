@@ -1,7 +1,7 @@
 """Command line: python -m gsph run SCENE [--resolution R] [--variant V] [--arrangement A]
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
 [--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--wall-hold face|centre]
-[--weight cell|volume]
+[--weight cell|volume] [--remap none|field]
 [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
@@ -31,7 +31,7 @@ def run(args):
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
                      ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold"),
-                     ("weight", "weight")):
+                     ("weight", "weight"), ("remap", "remap")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -151,6 +151,10 @@ def main(argv=None):
     r.add_argument("--weight", choices=["cell", "volume"], default=None,
                    help="billet, GSPH runs: pair_style gsph weight (default cell: the reference "
                    "cells as quadrature weights; volume: the particles' own volumes)")
+    r.add_argument("--remap", choices=["none", "field"], default=None,
+                   help="billet, updated GSPH runs: fix gsph/reference remap (default none; "
+                   "field: each reset first moves the free particles to the approximant's "
+                   "value at their material points)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -167,7 +171,7 @@ def main(argv=None):
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
                        "--blend": args.blend, "--wall-hold": args.wall_hold,
-                       "--weight": args.weight}
+                       "--weight": args.weight, "--remap": args.remap}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
@@ -184,9 +188,10 @@ def main(argv=None):
                 and billet.kernel_of(args.variant) != "updated"):
             p.error(f"--reset-every sets the updated kernel; {args.variant} does not reset "
                     "every N steps")
-        if args.blend is not None and (args.variant in ("tlsph", "ulsph")
-                                       or billet.kernel_of(args.variant) != "updated"):
-            p.error(f"--blend sets the updated kernel's resets; {args.variant} has none")
+        for opt, val in (("--blend", args.blend), ("--remap", args.remap)):
+            if val is not None and (args.variant in ("tlsph", "ulsph")
+                                    or billet.kernel_of(args.variant) != "updated"):
+                p.error(f"{opt} sets the updated kernel's resets; {args.variant} has none")
         if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
                                            or args.platen not in (None, "stick")):
             p.error("--wall-hold sets the sticking platens of the GSPH runs")

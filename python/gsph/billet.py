@@ -166,7 +166,7 @@ def initial_spacing(pts, dx, arrangement):
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
           stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face",
-          weight="cell"):
+          weight="cell", remap="none"):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -195,6 +195,8 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
         raise ValueError(f"billet: the platens' closing speed must be > 0, not {speed}")
     if weight not in ("cell", "volume"):
         raise ValueError(f"billet: the quadrature weight must be cell or volume, not {weight}")
+    if remap not in ("none", "field"):
+        raise ValueError(f"billet: the reset remap must be none or field, not {remap}")
     v = 0.5 * speed
     common = f"""
 variable t equal time
@@ -260,7 +262,7 @@ neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
 pair_style gsph cutfactor {cut}{stab}{" weight volume" if weight == "volume" else ""}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}{" remap field" if remap == "field" else ""}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {integ_cmd}
 {walls}
@@ -300,6 +302,7 @@ run 10000000
             "wall_hold": (("centre" if centre else "face") if gsph and platen != "symmetric"
                           else None),
             "weight": weight if gsph else None,
+            "remap": remap if gsph and kernel_of(variant) == "updated" else None,
             "platen_speed": speed}
 
 

@@ -38,6 +38,8 @@ using namespace FixConst;
 
 static constexpr int NF = 9;
 
+static constexpr double ORIGIN[3] = {0.0, 0.0, 0.0};
+
 /* ---------------------------------------------------------------------- */
 
 FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
@@ -117,6 +119,13 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     } else if (kw == "blend") {
       blend = utils::inumeric(FLERR, val, false, lmp);
       if (blend < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: blend must be >= 0");
+    } else if (kw == "remap") {
+      if (strcmp(val, "field") == 0)
+        remap = 1;
+      else if (strcmp(val, "none") == 0)
+        remap = 0;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: remap must be field or none, not {}", val);
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -128,6 +137,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
   }
   if (kernel_style == UPDATED && every == 0 && adaptive == 0.0)
     error->all(FLERR, "Fix gsph/reference: kernel updated needs every > 0 or adaptive > 0");
+  if (remap && kernel_style != UPDATED)
+    error->all(FLERR,
+               "Fix gsph/reference: remap field needs kernel updated (the only kernel whose "
+               "resets keep the deformation)");
   if (blend > 0 && kernel_style != UPDATED)
     error->all(FLERR,
                "Fix gsph/reference: blend needs kernel updated (the only kernel with resets "
@@ -207,6 +220,7 @@ void FixGSPHReference::init()
   for (auto *f : modify->get_fix_by_style("^gsph/wall")) {
     auto *w = dynamic_cast<FixGSPHWall *>(f);
     if (w && w->holds_centre()) walls.push_back(w);
+    if (w) allwalls.push_back(w);
   }
 
   // + skin: the entries kept at a reneighboring serve the resets until the next one (build())
@@ -360,6 +374,7 @@ void FixGSPHReference::pre_reverse(int, int)
 
 void FixGSPHReference::reset_reference()
 {
+  if (remap) remap_positions();
   const int nlocal = atom->nlocal;
   double *vfrac = atom->vfrac;
   for (int i = 0; i < nlocal; i++) {
@@ -392,7 +407,69 @@ void FixGSPHReference::reset_reference()
       atom->radius[i] = MIN(r0[i] * MAX(1.0, smax), MAX(rcap, r0[i]));
     }
   }
+  if (remap) {
+    double **x = atom->x;
+    for (int i = 0; i < nlocal; i++)
+      for (int a = 0; a < 3; a++) x[i][a] = buf_xr[3 * i + a];
+    comm->forward_comm();    // the ghosts' positions feed the new reference
+  }
   build();
+}
+
+/* ----------------------------------------------------------------------
+   The MLS approximant does not interpolate: a particle's position is a nodal parameter, and
+   its material point X_I is at x_h(X_I) = sum_J N_J(X_I) x_J (old reference). Where the
+   field is steep (sticking corners) the two differ, and a reset that takes the parameters as
+   the new reference shifts the material. Move each free particle to x_h(X_I) first.
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::remap_positions()
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x, **x0 = atom->x0;
+  const double *vfrac = atom->vfrac, *radius = atom->radius;
+  buf_xr.assign(3 * static_cast<size_t>(nlocal), 0.0);
+  std::vector<double> rel, vol, rad, N, G;
+  const bool metric = (grow_support == 2);
+  // the ghosts' F_acc (support metric) are only current right after a build
+  if (metric) comm->forward_comm(this);
+  for (int i = 0; i < nlocal; i++) {
+    for (int a = 0; a < 3; a++) buf_xr[3 * i + a] = x[i][a];
+    if (!(atom->mask[i] & groupbit) || npartner[i] == 0) continue;
+    bool held = false;
+    for (auto *w : allwalls) held = held || w->holds(i);
+    if (held) continue;
+    const int np = npartner[i];
+    rel.resize(3 * static_cast<size_t>(np));
+    vol.resize(np);
+    rad.resize(np);
+    N.resize(np);
+    if (metric) G.resize(9 * static_cast<size_t>(np));
+    for (int k = 0; k < np; k++) {
+      const int j = pindex[i][k];
+      double d[3] = {x0[j][0] - x0[i][0], x0[j][1] - x0[i][1], x0[j][2] - x0[i][2]};
+      domain->minimum_image(FLERR, d);
+      for (int a = 0; a < 3; a++) rel[3 * k + a] = d[a];
+      vol[k] = vfrac[j];
+      rad[k] = radius[j];
+      if (metric) GSPH::support_metric(facc[j], &G[9 * static_cast<size_t>(k)]);
+    }
+    GSPH::MLSNodes nodes{};
+    nodes.n = np;
+    nodes.x = reinterpret_cast<const double(*)[3]>(rel.data());
+    nodes.vol = vol.data();
+    nodes.R = rad.data();
+    if (metric) nodes.G = reinterpret_cast<const double(*)[9]>(G.data());
+    const int st = GSPH::mls_shape(domain->dimension, ORIGIN, nodes, radius[i], N.data(), nullptr,
+                                   nullptr, rcond_min);
+    if (st != GSPH::MLS_OK) continue;    // keep the parameter where the old fit is singular
+    double xh[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < np; k++) {
+      const int j = pindex[i][k];
+      for (int a = 0; a < 3; a++) xh[a] += N[k] * (x[j][a] - x[i][a]);
+    }
+    for (int a = 0; a < 3; a++) buf_xr[3 * i + a] = x[i][a] + xh[a];
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -518,8 +595,6 @@ void FixGSPHReference::candidate_list(int nall)
 /* ----------------------------------------------------------------------
    partners, gradients and weight of local atom i
 ------------------------------------------------------------------------- */
-
-static constexpr double ORIGIN[3] = {0.0, 0.0, 0.0};
 
 void FixGSPHReference::build_atom(int i)
 {

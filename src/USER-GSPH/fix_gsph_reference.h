@@ -93,7 +93,10 @@ class FixGSPHReference : public Fix {
   double shape_support;    // ... over the support radii scaled by this
   double **nshape;
   double **dacc;    // non-affine deviation carried over resets (stabilization)
-  std::vector<class FixGSPHWall *> walls;    // walls whose plane bounds the cells (hold centre)
+  std::vector<class FixGSPHWall *> walls;       // walls whose plane bounds the cells (hold centre)
+  std::vector<class FixGSPHWall *> allwalls;    // every gsph/wall (remap skips what they hold)
+  int remap = 0;    // reset: move free particles to the field's value at their material point
+  std::vector<double> buf_xr;     // remapped positions of the local atoms
   int blend = 0;                  // steps over which a reset's force jump fades out (0: off)
   bigint blend_start = -1;        // step of the last blended reset (-1: none)
   double **fjump = nullptr;       // force of the old reference minus the new one's there
@@ -132,6 +135,7 @@ class FixGSPHReference : public Fix {
   int comp_nall = -1;
 
   void reset_reference();
+  void remap_positions();
   void blended_reset();
   double blend_weight() const;
   void add_pair_forces(double);

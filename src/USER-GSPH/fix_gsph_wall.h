@@ -48,6 +48,8 @@ class FixGSPHWall : public Fix {
   bool holds_centre() const { return hold_centre; }
   // that plane as the half-space n . x <= c of the body (false for hold face)
   bool body_plane(double n[3], double &c) const;
+  // the wall holds (some motion of) local atom i
+  bool holds(int i) const { return on_wall(i); }
 
  protected:
   int dir, side, stick;    // side = +1: body above a lo wall, -1: below a hi wall

@@ -214,11 +214,17 @@ def test_blend_carries_the_medium_billet_further(medium_stick, tmp_path):
     assert " blend 50" in (tmp_path / "b" / "in.billet").read_text()
     assert s["max_stable_strain"] > 0.725
     assert s["unstable_at"] > base["unstable_at"] + 0.01
+    assert_refused_without_resets(tmp_path, "--blend", "50")
+
+
+def assert_refused_without_resets(tmp_path, opt, val):
+    """opt (a setting of the updated kernel's resets) is refused for total Lagrangian and
+    MACHDYN, with the option named"""
     for variant in ("total", "tlsph"):
         r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,
-                            "--blend", "50", "--out", str(tmp_path / "x")], cwd=ROOT,
+                            opt, val, "--out", str(tmp_path / "x")], cwd=ROOT,
                            capture_output=True, text=True)
-        assert r.returncode != 0 and "--blend" in r.stderr, r.stderr
+        assert r.returncode != 0 and opt in r.stderr, r.stderr
 
 
 def test_wall_hold_centre_clips_the_end_rows(tmp_path):

@@ -138,14 +138,21 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
         assert np.abs(a[:, k] - b[:, k]).max() <= tol_fields * s, f"column {k}"
 
 
-@pytest.mark.parametrize("spacing,steps", [(0.0, 1000), (1.0, 3700)])
-def test_billet_two_ranks_match_serial(tmp_path, spacing, steps):
+# remap: the best settings of the sticking billet, whose every reset moves the free particles
+REMAP = {"blend": 50, "hold": "centre", "weight": "volume", "remap": "field"}
+
+
+@pytest.mark.parametrize("spacing,steps,kw", [(0.0, 1000, {}), (1.0, 3700, {}),
+                                              (None, 1000, REMAP)])
+def test_billet_two_ranks_match_serial(tmp_path, spacing, steps, kw):
     """The sticking billet (coarse, as `python -m gsph run billet` writes it): positions after
     1000 steps (strain 0.18, ten reference resets, rows arriving on the walls) on 2 ranks
     within 1e-9 of serial, relative to the billet's size. With fix gsph/reference spacing 1,
     to 3700 steps (strain 0.61), where it rebuilds distorted cells in a widened bound, the
     squeezed centre's a second time (they then keep the cells above 0.94 of the particle
-    volumes; 0.82 without the second try), with the quadratic stabilizer's wider partners."""
+    volumes; 0.82 without the second try), with the quadratic stabilizer's wider partners.
+    REMAP: blended resets, platens through the end rows' centres, volume weights and remap
+    field, whose resets move the free particles (ten of them in the 1000 steps)."""
     import sys
     from conftest import ROOT
     sys.path.insert(0, str(ROOT / "python"))
@@ -155,7 +162,7 @@ def test_billet_two_ranks_match_serial(tmp_path, spacing, steps):
     for np_ in (1, 2):
         d = tmp_path / f"np{np_}"
         d.mkdir()
-        billet.write(d, resolution="coarse", spacing=spacing)
+        billet.write(d, resolution="coarse", spacing=spacing, **kw)
         script = (d / "in.billet").read_text().replace("run 10000000", f"run {steps}")
         script += "write_dump all custom final.dump id x y z modify sort id format float %.17g\n"
         (d / "in.run").write_text(script)
