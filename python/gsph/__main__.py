@@ -2,6 +2,7 @@
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
 [--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--wall-hold face|centre]
 [--weight cell|volume] [--remap none|field]
+[--kernels grow|metric] [--cells current|pullback]
 [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
@@ -31,7 +32,8 @@ def run(args):
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
                      ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold"),
-                     ("weight", "weight"), ("remap", "remap")):
+                     ("weight", "weight"), ("remap", "remap"),
+                     ("kernels", "kernels"), ("cells", "cells")):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -155,6 +157,13 @@ def main(argv=None):
                    help="billet, updated GSPH runs: fix gsph/reference remap (default none; "
                    "field: each reset first moves the free particles to the approximant's "
                    "value at their material points)")
+    r.add_argument("--kernels", choices=["grow", "metric"], default=None,
+                   help="billet, GSPH runs: fix gsph/reference support (default grow: isotropic "
+                   "supports grown with the largest stretch; metric: kernels that follow F, with "
+                   "search and cutoff 16 supports for sticking platens)")
+    r.add_argument("--cells", choices=["current", "pullback"], default=None,
+                   help="billet, GSPH runs: fix gsph/reference cells (default current; pullback: "
+                   "cells built among the candidates pulled back by F_acc^-1)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -171,7 +180,8 @@ def main(argv=None):
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
                        "--blend": args.blend, "--wall-hold": args.wall_hold,
-                       "--weight": args.weight, "--remap": args.remap}
+                       "--weight": args.weight, "--remap": args.remap,
+                       "--kernels": args.kernels, "--cells": args.cells}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")
@@ -195,8 +205,10 @@ def main(argv=None):
         if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
                                            or args.platen not in (None, "stick")):
             p.error("--wall-hold sets the sticking platens of the GSPH runs")
-        if args.weight is not None and args.variant in ("tlsph", "ulsph"):
-            p.error(f"--weight sets pair_style gsph, not {args.variant}")
+        for opt, val in (("--weight", args.weight), ("--kernels", args.kernels),
+                         ("--cells", args.cells)):
+            if val is not None and args.variant in ("tlsph", "ulsph"):
+                p.error(f"{opt} sets GSPH, not {args.variant}")
         if args.blend is not None and args.blend < 0:
             p.error(f"--blend must be >= 0 (0 = off), got {args.blend}")
         if args.reset_every is not None and args.reset_every < 0:

@@ -166,7 +166,7 @@ def initial_spacing(pts, dx, arrangement):
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
           stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face",
-          weight="cell", remap="none"):
+          weight="cell", remap="none", kernels="grow", cells="current"):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -197,6 +197,10 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
         raise ValueError(f"billet: the quadrature weight must be cell or volume, not {weight}")
     if remap not in ("none", "field"):
         raise ValueError(f"billet: the reset remap must be none or field, not {remap}")
+    if kernels not in ("grow", "metric"):
+        raise ValueError(f"billet: the kernel supports must be grow or metric, not {kernels}")
+    if cells not in ("current", "pullback"):
+        raise ValueError(f"billet: the cells must be current or pullback, not {cells}")
     v = 0.5 * speed
     common = f"""
 variable t equal time
@@ -229,7 +233,9 @@ variable force equal c_pv[2]*lx"""
             integ_cmd = f"fix int all gsph/integrate\ntimestep {SYM_DT_FACTOR * dx:.9g}"
         else:
             write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
-            cut = 6.0
+            # supports that follow F grow with the largest stretch, uncapped (about 6 initial
+            # radii by strain 0.8, whose quadratic fit reaches 1.5 times as far)
+            cut = 16.0 if kernels == "metric" else 6.0
             # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
             # equilibrium (virial theorem) and free of the held rows' impulses
             hc = " hold centre" if centre else ""
@@ -262,7 +268,7 @@ neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
 pair_style gsph cutfactor {cut}{stab}{" weight volume" if weight == "volume" else ""}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}{" remap field" if remap == "field" else ""}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}{" remap field" if remap == "field" else ""}{" support metric" if kernels == "metric" else ""}{" cells pullback" if cells == "pullback" else ""}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {integ_cmd}
 {walls}
@@ -303,6 +309,8 @@ run 10000000
                           else None),
             "weight": weight if gsph else None,
             "remap": remap if gsph and kernel_of(variant) == "updated" else None,
+            "kernels": kernels if gsph else None,
+            "cells": cells if gsph else None,
             "platen_speed": speed}
 
 

@@ -119,6 +119,14 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     } else if (kw == "blend") {
       blend = utils::inumeric(FLERR, val, false, lmp);
       if (blend < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: blend must be >= 0");
+    } else if (kw == "cells") {
+      if (strcmp(val, "pullback") == 0)
+        cell_pullback = 1;
+      else if (strcmp(val, "current") == 0)
+        cell_pullback = 0;
+      else
+        error->all(FLERR, iarg + 1, "Fix gsph/reference: cells must be current or pullback, not {}",
+                   val);
     } else if (kw == "remap") {
       if (strcmp(val, "field") == 0)
         remap = 1;
@@ -789,11 +797,61 @@ double FixGSPHReference::scni_cell(int i, int n, double max_extent)
     if (dist >= atom->radius[i]) continue;
     work->clip.insert(work->clip.end(), {n[0], n[1], n[2], dist});
   }
-  // optionally no thinner surface-cell test than the particles around are apart: F_acc can
-  // be, after many resets at large distortion, and would clip interior cells
-  const int status = GSPH::voronoi_cell_deformed(
-      dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
-      cell, *work, nullptr, spacing_factor, max_extent);
+  int status = 0;
+  if (cell_pullback) {
+    // Voronoi cells of a strongly stretched arrangement (rows 30 times closer than columns in
+    // the squeezed billet) degenerate: build the cell among the candidates pulled back to the
+    // initial arrangement, y = F_acc^-1 x, within the cube there, and map it forward (face
+    // centroids by F, area vectors by Nanson's J F^-T, the volume by J)
+    Eigen::Matrix3d M;
+    M << Fa[0], Fa[1], Fa[2], Fa[3], Fa[4], Fa[5], Fa[6], Fa[7], Fa[8];
+    const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+    const int m = n - 1;
+    buf_cy.resize(3 * static_cast<size_t>(m));
+    const double *cx = buf_cx.data() + 3;
+    for (int c = 0; c < m; c++)
+      for (int a = 0; a < 3; a++)
+        buf_cy[3 * c + a] = Finv[3 * a] * cx[3 * c] + Finv[3 * a + 1] * cx[3 * c + 1] +
+            Finv[3 * a + 2] * cx[3 * c + 2];
+    // clip planes n . x <= d become (F^T n) . y <= d
+    for (size_t q = 0; q < work->clip.size(); q += 4) {
+      double *pl = &work->clip[q];
+      double ny[3];
+      for (int a = 0; a < 3; a++) ny[a] = Fa[a] * pl[0] + Fa[3 + a] * pl[1] + Fa[6 + a] * pl[2];
+      const double len = std::sqrt(ny[0] * ny[0] + ny[1] * ny[1] + ny[2] * ny[2]);
+      for (int a = 0; a < 3; a++) pl[a] = ny[a] / len;
+      pl[3] /= len;
+    }
+    static constexpr double IDENT[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    status = GSPH::voronoi_cell_deformed(
+        dim, ORIGIN, m, reinterpret_cast<const double(*)[3]>(buf_cy.data()), IDENT, 0.5 * s0, cell,
+        *work, nullptr, spacing_factor, max_extent / smax);
+    if (status == 0) {
+      double FinvT[9];
+      for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) FinvT[3 * a + b] = Finv[3 * b + a];
+      for (auto &f : cell.faces) {
+        double c[3], na[3];
+        for (int a = 0; a < 3; a++) {
+          c[a] = Fa[3 * a] * f.c[0] + Fa[3 * a + 1] * f.c[1] + Fa[3 * a + 2] * f.c[2];
+          na[a] = detF *
+              (FinvT[3 * a] * f.na[0] + FinvT[3 * a + 1] * f.na[1] + FinvT[3 * a + 2] * f.na[2]);
+        }
+        for (int a = 0; a < 3; a++) {
+          f.c[a] = c[a];
+          f.na[a] = na[a];
+        }
+      }
+      cell.volume *= detF;
+      cell.rmax *= smax;
+    }
+  } else {
+    // optionally no thinner surface-cell test than the particles around are apart: F_acc can
+    // be, after many resets at large distortion, and would clip interior cells
+    status = GSPH::voronoi_cell_deformed(
+        dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
+        cell, *work, nullptr, spacing_factor, max_extent);
+  }
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);

@@ -142,8 +142,9 @@ write_dump all custom final.dump {COLS} modify sort id format float %.17g
 REMAP = {"blend": 50, "hold": "centre", "weight": "volume", "remap": "field"}
 
 
-@pytest.mark.parametrize("spacing,steps,kw", [(0.0, 1000, {}), (1.0, 3700, {}),
-                                              (None, 1000, REMAP)])
+@pytest.mark.parametrize("spacing,steps,kw",
+                         [(0.0, 1000, {}), (1.0, 3700, {}), (None, 1000, REMAP),
+                          (None, 1000, {**REMAP, "kernels": "metric", "cells": "pullback"})])
 def test_billet_two_ranks_match_serial(tmp_path, spacing, steps, kw):
     """The sticking billet (coarse, as `python -m gsph run billet` writes it): positions after
     1000 steps (strain 0.18, ten reference resets, rows arriving on the walls) on 2 ranks
@@ -152,7 +153,8 @@ def test_billet_two_ranks_match_serial(tmp_path, spacing, steps, kw):
     squeezed centre's a second time (they then keep the cells above 0.94 of the particle
     volumes; 0.82 without the second try), with the quadratic stabilizer's wider partners.
     REMAP: blended resets, platens through the end rows' centres, volume weights and remap
-    field, whose resets move the free particles (ten of them in the 1000 steps)."""
+    field, whose resets move the free particles (ten of them in the 1000 steps); also with
+    kernels that follow F and cells built pulled back (search and ghost cutoff 16 supports)."""
     import sys
     from conftest import ROOT
     sys.path.insert(0, str(ROOT / "python"))
