@@ -801,11 +801,7 @@ double FixGSPHReference::scni_cell(int i, int n, double max_extent)
   if (cell_pullback) {
     // Voronoi cells of a strongly stretched arrangement (rows 30 times closer than columns in
     // the squeezed billet) degenerate: build the cell among the candidates pulled back to the
-    // initial arrangement, y = F_acc^-1 x, within the cube there, and map it forward (face
-    // centroids by F, area vectors by Nanson's J F^-T, the volume by J)
-    Eigen::Matrix3d M;
-    M << Fa[0], Fa[1], Fa[2], Fa[3], Fa[4], Fa[5], Fa[6], Fa[7], Fa[8];
-    const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+    // initial arrangement, y = F_acc^-1 x, within the cube there, and map it forward
     const int m = n - 1;
     buf_cy.resize(3 * static_cast<size_t>(m));
     const double *cx = buf_cx.data() + 3;
@@ -813,38 +809,16 @@ double FixGSPHReference::scni_cell(int i, int n, double max_extent)
       for (int a = 0; a < 3; a++)
         buf_cy[3 * c + a] = Finv[3 * a] * cx[3 * c] + Finv[3 * a + 1] * cx[3 * c + 1] +
             Finv[3 * a + 2] * cx[3 * c + 2];
-    // clip planes n . x <= d become (F^T n) . y <= d
-    for (size_t q = 0; q < work->clip.size(); q += 4) {
-      double *pl = &work->clip[q];
-      double ny[3];
-      for (int a = 0; a < 3; a++) ny[a] = Fa[a] * pl[0] + Fa[3 + a] * pl[1] + Fa[6 + a] * pl[2];
-      const double len = std::sqrt(ny[0] * ny[0] + ny[1] * ny[1] + ny[2] * ny[2]);
-      for (int a = 0; a < 3; a++) pl[a] = ny[a] / len;
-      pl[3] /= len;
-    }
+    GSPH::pull_back_planes(work->clip, Fa);
     static constexpr double IDENT[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    // a distance d among the pulled-back points is at most sigma_max(F) d among the current ones
+    Eigen::Matrix3d M;
+    M << Fa[0], Fa[1], Fa[2], Fa[3], Fa[4], Fa[5], Fa[6], Fa[7], Fa[8];
+    const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
     status = GSPH::voronoi_cell_deformed(
         dim, ORIGIN, m, reinterpret_cast<const double(*)[3]>(buf_cy.data()), IDENT, 0.5 * s0, cell,
         *work, nullptr, spacing_factor, max_extent / smax);
-    if (status == 0) {
-      double FinvT[9];
-      for (int a = 0; a < 3; a++)
-        for (int b = 0; b < 3; b++) FinvT[3 * a + b] = Finv[3 * b + a];
-      for (auto &f : cell.faces) {
-        double c[3], na[3];
-        for (int a = 0; a < 3; a++) {
-          c[a] = Fa[3 * a] * f.c[0] + Fa[3 * a + 1] * f.c[1] + Fa[3 * a + 2] * f.c[2];
-          na[a] = detF *
-              (FinvT[3 * a] * f.na[0] + FinvT[3 * a + 1] * f.na[1] + FinvT[3 * a + 2] * f.na[2]);
-        }
-        for (int a = 0; a < 3; a++) {
-          f.c[a] = c[a];
-          f.na[a] = na[a];
-        }
-      }
-      cell.volume *= detF;
-      cell.rmax *= smax;
-    }
+    if (status == 0) GSPH::map_cell_forward(cell, Fa);
   } else {
     // optionally no thinner surface-cell test than the particles around are apart: F_acc can
     // be, after many resets at large distortion, and would clip interior cells

@@ -748,6 +748,39 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   return st;
 }
 
+void map_cell_forward(VoronoiCell &cell, const double F[9])
+{
+  const double J = det3(F);
+  double Fi[9];
+  inv3(F, Fi);
+  for (auto &f : cell.faces) {
+    double c[3], na[3];
+    for (int a = 0; a < 3; a++) {
+      c[a] = F[3 * a] * f.c[0] + F[3 * a + 1] * f.c[1] + F[3 * a + 2] * f.c[2];
+      na[a] = J * (Fi[a] * f.na[0] + Fi[3 + a] * f.na[1] + Fi[6 + a] * f.na[2]);    // J F^-T
+    }
+    std::memcpy(f.c, c, sizeof c);
+    std::memcpy(f.na, na, sizeof na);
+  }
+  Eigen::Matrix3d M;
+  M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
+  cell.volume *= J;
+  cell.rmax *= Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+}
+
+void pull_back_planes(std::vector<double> &planes, const double F[9])
+{
+  // n . x <= c with x = F y: (F^T n) . y <= c
+  for (size_t q = 0; q + 3 < planes.size(); q += 4) {
+    double *pl = &planes[q];
+    double ny[3];
+    for (int a = 0; a < 3; a++) ny[a] = F[a] * pl[0] + F[3 + a] * pl[1] + F[6 + a] * pl[2];
+    const double len = std::sqrt(ny[0] * ny[0] + ny[1] * ny[1] + ny[2] * ny[2]);
+    for (int a = 0; a < 3; a++) pl[a] = ny[a] / len;
+    pl[3] /= len;
+  }
+}
+
 double local_spacing(int dim, const double xi[3], int n, const double (*xj)[3])
 {
   const int k = 2 * dim;

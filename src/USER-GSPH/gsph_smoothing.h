@@ -114,6 +114,14 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
                           bool *surface = nullptr, double spacing_factor = 0.0,
                           double max_extent = std::numeric_limits<double>::infinity());
 
+// Pulled-back cells (fix gsph/reference cells pullback): a cell built among points pulled back
+// by F^-1 (generator at the origin) becomes, mapped forward, a closed cell of the points
+// themselves: face centroids F c, area vectors J F^-T na (Nanson), volume J V, rmax times the
+// largest singular value of F. pull_back_planes turns half-spaces n . x <= c (4 doubles each,
+// as SmoothingWork::clip) into the same half-spaces of y = F^-1 x (unit normals).
+void map_cell_forward(VoronoiCell &cell, const double F[9]);
+void pull_back_planes(std::vector<double> &planes, const double F[9]);
+
 // Mean distance from xi of the 2 dim nearest of the n points xj (points at xi skipped; fewer if
 // there are fewer): the particles' spacing around a cell (voronoi_cell_deformed).
 double local_spacing(int dim, const double xi[3], int n, const double (*xj)[3]);

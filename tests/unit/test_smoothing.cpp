@@ -676,6 +676,73 @@ TEST(Voronoi, DeformedCellMissedBisector)
   EXPECT_LE(worst, 1e-9);
 }
 
+// cells pullback: the cell among the lattice's points (the pulled-back frame) mapped by F is a
+// closed cell of the deformed points x = F y with volume J V, and gives linearly consistent
+// SCNI gradients among them; half-spaces pulled back keep every point on its side
+TEST(Voronoi, PulledBackCellMappedForward)
+{
+  for (int dim : {2, 3}) {
+    const double F[9] = {2.5,
+                         1.2,
+                         dim == 3 ? 0.3 : 0.0,
+                         -0.2,
+                         0.3,
+                         dim == 3 ? -0.1 : 0.0,
+                         dim == 3 ? 0.4 : 0.0,
+                         dim == 3 ? 0.2 : 0.0,
+                         dim == 3 ? 0.8 : 1.0};
+    const double J = det3(F);
+    const Cloud lat = make_block(dim, 6, 2.0 * DX);
+    const int i = lattice_index(lat, 2, 3, dim == 3 ? 2 : 0);
+    Cloud cur = lat;    // deformed points, relative to particle i
+    std::vector<Vec3> rel(lat.size());
+    for (int j = 0; j < lat.size(); ++j) {
+      for (int a = 0; a < 3; ++a) rel[j][a] = lat.x[j][a] - lat.x[i][a];
+      for (int a = 0; a < 3; ++a)
+        cur.x[j][a] = F[3 * a] * rel[j][0] + F[3 * a + 1] * rel[j][1] + F[3 * a + 2] * rel[j][2];
+      cur.R[j] = 5.0 * DX;    // covers the stretched cell's face centroids
+    }
+    static constexpr double O[3] = {0.0, 0.0, 0.0};
+    VoronoiCell cell;
+    SmoothingWork work;
+    ASSERT_EQ(voronoi_cell(dim, O, lat.size(), reinterpret_cast<const double(*)[3]>(rel.data()),
+                           0.5 * DX, cell, work),
+              VORO_OK);
+    map_cell_forward(cell, F);
+    EXPECT_NEAR(cell.volume, J * std::pow(DX, dim), 1e-14);
+    double s[3] = {0, 0, 0}, cmax = 0.0;
+    for (const auto &f : cell.faces) {
+      for (int a = 0; a < 3; ++a) s[a] += f.na[a];
+      cmax = std::max(cmax, std::sqrt(f.c[0] * f.c[0] + f.c[1] * f.c[1] + f.c[2] * f.c[2]));
+    }
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(s[a], 0.0, 1e-14) << "closed, a=" << a;
+    EXPECT_GE(cell.rmax, cmax);
+    std::vector<Vec3> B(cur.size());
+    ASSERT_EQ(scni_gradients(dim, cell, cur.nodes(), cur.R[i],
+                             reinterpret_cast<double(*)[3]>(B.data()), work),
+              MLS_OK);
+    double s0[3] = {0, 0, 0}, s1[3][3] = {{0}};
+    for (int j = 0; j < cur.size(); ++j)
+      for (int a = 0; a < 3; ++a) {
+        s0[a] += B[j][a];
+        for (int b = 0; b < 3; ++b) s1[a][b] += cur.x[j][a] * B[j][b];
+      }
+    for (int a = 0; a < dim; ++a) {
+      EXPECT_NEAR(s0[a], 0.0, 1e-11);
+      for (int b = 0; b < dim; ++b) EXPECT_NEAR(s1[a][b], a == b ? 1.0 : 0.0, 1e-12);
+    }
+    // a half-space n . x <= c and its pull-back hold the same points
+    std::vector<double> pl = {0.6, -0.8, 0.0, 0.05};
+    pull_back_planes(pl, F);
+    EXPECT_NEAR(pl[0] * pl[0] + pl[1] * pl[1] + pl[2] * pl[2], 1.0, 1e-14);
+    for (int j = 0; j < lat.size(); ++j) {
+      const double sx = 0.6 * cur.x[j][0] - 0.8 * cur.x[j][1] - 0.05;
+      const double sy = pl[0] * rel[j][0] + pl[1] * rel[j][1] + pl[2] * rel[j][2] - pl[3];
+      if (std::fabs(sx) > 1e-12) EXPECT_EQ(sx > 0.0, sy > 0.0) << "point " << j;
+    }
+  }
+}
+
 TEST(Voronoi, UnitIndependent)
 {
   // the same cloud in a unit 1e-4 smaller gives the same cells, scaled (voro++'s absolute
