@@ -797,35 +797,17 @@ double FixGSPHReference::scni_cell(int i, int n, double max_extent)
     if (dist >= atom->radius[i]) continue;
     work->clip.insert(work->clip.end(), {n[0], n[1], n[2], dist});
   }
-  int status = 0;
-  if (cell_pullback) {
-    // Voronoi cells of a strongly stretched arrangement (rows 30 times closer than columns in
-    // the squeezed billet) degenerate: build the cell among the candidates pulled back to the
-    // initial arrangement, y = F_acc^-1 x, within the cube there, and map it forward
-    const int m = n - 1;
-    buf_cy.resize(3 * static_cast<size_t>(m));
-    const double *cx = buf_cx.data() + 3;
-    for (int c = 0; c < m; c++)
-      for (int a = 0; a < 3; a++)
-        buf_cy[3 * c + a] = Finv[3 * a] * cx[3 * c] + Finv[3 * a + 1] * cx[3 * c + 1] +
-            Finv[3 * a + 2] * cx[3 * c + 2];
-    GSPH::pull_back_planes(work->clip, Fa);
-    static constexpr double IDENT[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    // a distance d among the pulled-back points is at most sigma_max(F) d among the current ones
-    Eigen::Matrix3d M;
-    M << Fa[0], Fa[1], Fa[2], Fa[3], Fa[4], Fa[5], Fa[6], Fa[7], Fa[8];
-    const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
-    status = GSPH::voronoi_cell_deformed(
-        dim, ORIGIN, m, reinterpret_cast<const double(*)[3]>(buf_cy.data()), IDENT, 0.5 * s0, cell,
-        *work, nullptr, spacing_factor, max_extent / smax);
-    if (status == 0) GSPH::map_cell_forward(cell, Fa);
-  } else {
-    // optionally no thinner surface-cell test than the particles around are apart: F_acc can
-    // be, after many resets at large distortion, and would clip interior cells
-    status = GSPH::voronoi_cell_deformed(
-        dim, ORIGIN, n - 1, reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3), Finv, 0.5 * s0,
-        cell, *work, nullptr, spacing_factor, max_extent);
-  }
+  const double(*cx)[3] = reinterpret_cast<const double(*)[3]>(buf_cx.data() + 3);
+  // pullback: Voronoi cells of a strongly stretched arrangement (rows 30 times closer than
+  // columns in the squeezed billet) degenerate; build the cell among the candidates pulled back
+  // to about the initial arrangement, y = F_acc^-1 x, and map it forward. Otherwise optionally
+  // no thinner surface-cell test than the particles around are apart: F_acc can be, after many
+  // resets at large distortion, and would clip interior cells
+  const int status = cell_pullback
+      ? GSPH::voronoi_cell_pulled_back(dim, n - 1, cx, Fa, 0.5 * s0, cell, *work, spacing_factor,
+                                       max_extent)
+      : GSPH::voronoi_cell_deformed(dim, ORIGIN, n - 1, cx, Finv, 0.5 * s0, cell, *work, nullptr,
+                                    spacing_factor, max_extent);
   if (status != 0)
     error->one(FLERR, "Fix gsph/reference: Voronoi cell of atom {} failed (code {})", tag[i],
                status);

@@ -97,7 +97,6 @@ class FixGSPHReference : public Fix {
   std::vector<class FixGSPHWall *> allwalls;    // every gsph/wall (remap skips what they hold)
   int remap = 0;    // reset: move free particles to the field's value at their material point
   int cell_pullback = 0;          // build the cells among the candidates pulled back by F_acc^-1
-  std::vector<double> buf_cy;     // the candidates so pulled back
   std::vector<double> buf_xr;     // remapped positions of the local atoms
   int blend = 0;                  // steps over which a reset's force jump fades out (0: off)
   bigint blend_start = -1;        // step of the last blended reset (-1: none)

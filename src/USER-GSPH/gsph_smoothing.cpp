@@ -748,11 +748,36 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
   return st;
 }
 
-void map_cell_forward(VoronoiCell &cell, const double F[9])
+int voronoi_cell_pulled_back(int dim, int n, const double (*xj)[3], const double F[9], double half,
+                             VoronoiCell &cell, SmoothingWork &work, double spacing_factor,
+                             double max_extent)
 {
   const double J = det3(F);
   double Fi[9];
   inv3(F, Fi);
+  Eigen::Matrix3d M;
+  M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
+  const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+  std::vector<double> &y = work.pulled;
+  y.resize(3 * static_cast<size_t>(n));
+  for (int c = 0; c < n; c++)
+    for (int a = 0; a < 3; a++)
+      y[3 * c + a] = Fi[3 * a] * xj[c][0] + Fi[3 * a + 1] * xj[c][1] + Fi[3 * a + 2] * xj[c][2];
+  // half-spaces n . x <= c with x = F y: (F^T n) . y <= c
+  for (size_t q = 0; q + 3 < work.clip.size(); q += 4) {
+    double *pl = &work.clip[q];
+    double ny[3];
+    for (int a = 0; a < 3; a++) ny[a] = F[a] * pl[0] + F[3 + a] * pl[1] + F[6 + a] * pl[2];
+    const double len = std::sqrt(ny[0] * ny[0] + ny[1] * ny[1] + ny[2] * ny[2]);
+    for (int a = 0; a < 3; a++) pl[a] = ny[a] / len;
+    pl[3] /= len;
+  }
+  static constexpr double O[3] = {0.0, 0.0, 0.0}, IDENT[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  // a distance d among the pulled-back points is at most sigma_max(F) d among the current ones
+  const int st =
+      voronoi_cell_deformed(dim, O, n, reinterpret_cast<const double(*)[3]>(y.data()), IDENT, half,
+                            cell, work, nullptr, spacing_factor, max_extent / smax);
+  if (st != VORO_OK) return st;
   for (auto &f : cell.faces) {
     double c[3], na[3];
     for (int a = 0; a < 3; a++) {
@@ -762,23 +787,9 @@ void map_cell_forward(VoronoiCell &cell, const double F[9])
     std::memcpy(f.c, c, sizeof c);
     std::memcpy(f.na, na, sizeof na);
   }
-  Eigen::Matrix3d M;
-  M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
   cell.volume *= J;
-  cell.rmax *= Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
-}
-
-void pull_back_planes(std::vector<double> &planes, const double F[9])
-{
-  // n . x <= c with x = F y: (F^T n) . y <= c
-  for (size_t q = 0; q + 3 < planes.size(); q += 4) {
-    double *pl = &planes[q];
-    double ny[3];
-    for (int a = 0; a < 3; a++) ny[a] = F[a] * pl[0] + F[3 + a] * pl[1] + F[6 + a] * pl[2];
-    const double len = std::sqrt(ny[0] * ny[0] + ny[1] * ny[1] + ny[2] * ny[2]);
-    for (int a = 0; a < 3; a++) pl[a] = ny[a] / len;
-    pl[3] /= len;
-  }
+  cell.rmax *= smax;
+  return VORO_OK;
 }
 
 double local_spacing(int dim, const double xi[3], int n, const double (*xj)[3])

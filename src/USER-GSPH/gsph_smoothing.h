@@ -55,9 +55,10 @@ struct SmoothingWork {
   // clip every cell after its construction, e.g. a wall through held particles' centres;
   // their faces get nb = -2 (a boundary of the body, not of the cell's bound)
   std::vector<double> clip;
-  long tight_early = 0;    // out: surface cells built within their tight bound early,
-  long tight_start = 0;    // ... of them known before any cut
-  struct VoroScratch;      // voro++ cell and face buffers (opaque, see .cpp)
+  std::vector<double> pulled;    // voronoi_cell_pulled_back: the points pulled back by F^-1
+  long tight_early = 0;          // out: surface cells built within their tight bound early,
+  long tight_start = 0;          // ... of them known before any cut
+  struct VoroScratch;            // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
   SmoothingWork();
@@ -114,13 +115,16 @@ int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)
                           bool *surface = nullptr, double spacing_factor = 0.0,
                           double max_extent = std::numeric_limits<double>::infinity());
 
-// Pulled-back cells (fix gsph/reference cells pullback): a cell built among points pulled back
-// by F^-1 (generator at the origin) becomes, mapped forward, a closed cell of the points
-// themselves: face centroids F c, area vectors J F^-T na (Nanson), volume J V, rmax times the
-// largest singular value of F. pull_back_planes turns half-spaces n . x <= c (4 doubles each,
-// as SmoothingWork::clip) into the same half-spaces of y = F^-1 x (unit normals).
-void map_cell_forward(VoronoiCell &cell, const double F[9]);
-void pull_back_planes(std::vector<double> &planes, const double F[9]);
+// Pulled-back cell (fix gsph/reference cells pullback) of the generator at the origin among
+// the n points xj: voronoi_cell_deformed among the points pulled back by F^-1 (y = F^-1 x),
+// within the cube |y|_inf <= half, mapped forward (face centroids F c, area vectors J F^-T na
+// by Nanson's rule, volume J V, rmax times sigma_max(F)). The cell stays closed (linearly
+// consistent SCNI gradients); after a homogeneous deformation F of a lattice it is the image
+// of the lattice's cell. work.clip holds half-spaces of the current frame; they are pulled
+// back in place. max_extent bounds the current frame's extent as in voronoi_cell_deformed.
+int voronoi_cell_pulled_back(int dim, int n, const double (*xj)[3], const double F[9], double half,
+                             VoronoiCell &cell, SmoothingWork &work, double spacing_factor = 0.0,
+                             double max_extent = std::numeric_limits<double>::infinity());
 
 // Mean distance from xi of the 2 dim nearest of the n points xj (points at xi skipped; fewer if
 // there are fewer): the particles' spacing around a cell (voronoi_cell_deformed).

@@ -678,7 +678,7 @@ TEST(Voronoi, DeformedCellMissedBisector)
 
 // cells pullback: the cell among the lattice's points (the pulled-back frame) mapped by F is a
 // closed cell of the deformed points x = F y with volume J V, and gives linearly consistent
-// SCNI gradients among them; half-spaces pulled back keep every point on its side
+// SCNI gradients among them; a half-space of the current frame cuts it there
 TEST(Voronoi, PulledBackCellMappedForward)
 {
   for (int dim : {2, 3}) {
@@ -702,13 +702,14 @@ TEST(Voronoi, PulledBackCellMappedForward)
         cur.x[j][a] = F[3 * a] * rel[j][0] + F[3 * a + 1] * rel[j][1] + F[3 * a + 2] * rel[j][2];
       cur.R[j] = 5.0 * DX;    // covers the stretched cell's face centroids
     }
-    static constexpr double O[3] = {0.0, 0.0, 0.0};
+    std::vector<Vec3> others;    // the candidates of particle i in the current frame
+    for (int j = 0; j < cur.size(); ++j)
+      if (j != i) others.push_back(cur.x[j]);
+    const auto *xo = reinterpret_cast<const double(*)[3]>(others.data());
     VoronoiCell cell;
     SmoothingWork work;
-    ASSERT_EQ(voronoi_cell(dim, O, lat.size(), reinterpret_cast<const double(*)[3]>(rel.data()),
-                           0.5 * DX, cell, work),
+    ASSERT_EQ(voronoi_cell_pulled_back(dim, (int) others.size(), xo, F, 0.5 * DX, cell, work),
               VORO_OK);
-    map_cell_forward(cell, F);
     EXPECT_NEAR(cell.volume, J * std::pow(DX, dim), 1e-14);
     double s[3] = {0, 0, 0}, cmax = 0.0;
     for (const auto &f : cell.faces) {
@@ -731,15 +732,22 @@ TEST(Voronoi, PulledBackCellMappedForward)
       EXPECT_NEAR(s0[a], 0.0, 1e-11);
       for (int b = 0; b < dim; ++b) EXPECT_NEAR(s1[a][b], a == b ? 1.0 : 0.0, 1e-12);
     }
-    // a half-space n . x <= c and its pull-back hold the same points
-    std::vector<double> pl = {0.6, -0.8, 0.0, 0.05};
-    pull_back_planes(pl, F);
-    EXPECT_NEAR(pl[0] * pl[0] + pl[1] * pl[1] + pl[2] * pl[2], 1.0, 1e-14);
-    for (int j = 0; j < lat.size(); ++j) {
-      const double sx = 0.6 * cur.x[j][0] - 0.8 * cur.x[j][1] - 0.05;
-      const double sy = pl[0] * rel[j][0] + pl[1] * rel[j][1] + pl[2] * rel[j][2] - pl[3];
-      if (std::fabs(sx) > 1e-12) EXPECT_EQ(sx > 0.0, sy > 0.0) << "point " << j;
+    // a half-space n . x <= c of the current frame cuts the mapped cell there
+    const double n[3] = {0.6, -0.8, 0.0}, c = 0.02;
+    work.clip = {n[0], n[1], n[2], c};
+    ASSERT_EQ(voronoi_cell_pulled_back(dim, (int) others.size(), xo, F, 0.5 * DX, cell, work),
+              VORO_OK);
+    EXPECT_LT(cell.volume, J * std::pow(DX, dim));
+    int nclip = 0;
+    for (const auto &f : cell.faces) {
+      EXPECT_LE(n[0] * f.c[0] + n[1] * f.c[1] + n[2] * f.c[2], c + 1e-12);
+      if (f.nb != -2) continue;
+      ++nclip;
+      const double len = std::sqrt(f.na[0] * f.na[0] + f.na[1] * f.na[1] + f.na[2] * f.na[2]);
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(f.na[a] / len, n[a], 1e-12);
+      EXPECT_NEAR(n[0] * f.c[0] + n[1] * f.c[1] + n[2] * f.c[2], c, 1e-12);
     }
+    EXPECT_EQ(nclip, 1);
   }
 }
 
