@@ -193,14 +193,12 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     gap0 = L
     if not speed > 0.0:
         raise ValueError(f"billet: the platens' closing speed must be > 0, not {speed}")
-    if weight not in ("cell", "volume"):
-        raise ValueError(f"billet: the quadrature weight must be cell or volume, not {weight}")
-    if remap not in ("none", "field"):
-        raise ValueError(f"billet: the reset remap must be none or field, not {remap}")
-    if kernels not in ("grow", "metric"):
-        raise ValueError(f"billet: the kernel supports must be grow or metric, not {kernels}")
-    if cells not in ("current", "pullback"):
-        raise ValueError(f"billet: the cells must be current or pullback, not {cells}")
+    for what, val, allowed in (("the quadrature weight", weight, ("cell", "volume")),
+                               ("the reset remap", remap, ("none", "field")),
+                               ("the kernel supports", kernels, ("grow", "metric")),
+                               ("the cells", cells, ("current", "pullback"))):
+        if val not in allowed:
+            raise ValueError(f"billet: {what} must be {' or '.join(allowed)}, not {val}")
     v = 0.5 * speed
     common = f"""
 variable t equal time

@@ -220,7 +220,12 @@ def test_blend_carries_the_medium_billet_further(medium_stick, tmp_path):
 def assert_refused_without_resets(tmp_path, opt, val):
     """opt (a setting of the updated kernel's resets) is refused for total Lagrangian and
     MACHDYN, with the option named"""
-    for variant in ("total", "tlsph"):
+    assert_refused(tmp_path, opt, val, ("total", "tlsph"))
+
+
+def assert_refused(tmp_path, opt, val, variants):
+    """`run billet --variant V opt val` fails for each of the variants, naming opt"""
+    for variant in variants:
         r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", variant,
                             opt, val, "--out", str(tmp_path / "x")], cwd=ROOT,
                            capture_output=True, text=True)
@@ -268,10 +273,7 @@ def test_weight_volume_counts_the_held_half_cells_in_full(tmp_path):
     assert abs(ratios["cell"][0] - 1.0) < 0.03, ratios
     assert ratios["volume"][0] > ratios["cell"][0] + 0.04, ratios
     assert ratios["volume"][1] > ratios["cell"][1] + 0.04, ratios
-    r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", "tlsph",
-                        "--weight", "volume", "--out", str(tmp_path / "x")], cwd=ROOT,
-                       capture_output=True, text=True)
-    assert r.returncode != 0 and "--weight" in r.stderr, r.stderr
+    assert_refused(tmp_path, "--weight", "volume", ("tlsph",))
 
 
 def test_cfl_and_reset_every_reach_the_run(tmp_path):

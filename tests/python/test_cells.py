@@ -71,17 +71,11 @@ def test_billet_kernels_and_cells_reach_the_input(tmp_path):
     """--kernels metric --cells pullback: fix gsph/reference support metric and cells pullback,
     with search and cutoff 16 supports (the metric supports grow uncapped); refused for
     MACHDYN."""
-    import subprocess
-    import sys
-    from conftest import ROOT
-    from test_billet import run_billet
+    from test_billet import assert_refused, run_billet
     s = run_billet(tmp_path / "m", "--strain-end", "0.05", "--kernels", "metric", "--cells",
                    "pullback")
     assert s["kernels"] == "metric" and s["cells"] == "pullback"
     text = (tmp_path / "m" / "in.billet").read_text()
     assert " support metric cells pullback" in text and "cutfactor 16" in text
     assert "search 16" in text
-    r = subprocess.run([sys.executable, "-m", "gsph", "run", "billet", "--variant", "tlsph",
-                        "--cells", "pullback", "--out", str(tmp_path / "x")], cwd=ROOT,
-                       capture_output=True, text=True)
-    assert r.returncode != 0 and "--cells" in r.stderr, r.stderr
+    assert_refused(tmp_path, "--cells", "pullback", ("tlsph",))
