@@ -32,8 +32,7 @@ def run(args):
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
                      ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold"),
-                     ("weight", "weight"), ("remap", "remap"),
-                     ("kernels", "kernels"), ("cells", "cells")):
+                     *((o[2:], o[2:]) for o, _, _ in BILLET_CHOICES)):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -117,6 +116,20 @@ def report(s, scene):
               f"now at {lr['x']:.4g}, {lr['y']:.4g}, initially at {lr['X']:.4g}, {lr['Y']:.4g})")
 
 
+# the billet's choices of the GSPH method: flag, choices (the default first), what they set
+BILLET_CHOICES = (
+    ("--weight", ["cell", "volume"], "GSPH runs: pair_style gsph weight (default cell: the "
+     "reference cells as quadrature weights; volume: the particles' own volumes)"),
+    ("--remap", ["none", "field"], "updated GSPH runs: fix gsph/reference remap (default none; "
+     "field: each reset first moves the free particles to the approximant's value at their "
+     "material points)"),
+    ("--kernels", ["grow", "metric"], "GSPH runs: fix gsph/reference support (default grow: "
+     "isotropic supports grown with the largest stretch; metric: kernels that follow F, with "
+     "search and cutoff 16 supports for sticking platens)"),
+    ("--cells", ["current", "pullback"], "GSPH runs: fix gsph/reference cells (default current; "
+     "pullback: cells built among the candidates pulled back by F_acc^-1)"))
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m gsph")
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -150,20 +163,8 @@ def main(argv=None):
                    help="billet, sticking GSPH runs: fix gsph/wall hold (default face: the "
                    "platen planes half a spacing beyond the end rows, which they hold by their "
                    "faces; centre: the planes through the end rows' centres, clipping the cells)")
-    r.add_argument("--weight", choices=["cell", "volume"], default=None,
-                   help="billet, GSPH runs: pair_style gsph weight (default cell: the reference "
-                   "cells as quadrature weights; volume: the particles' own volumes)")
-    r.add_argument("--remap", choices=["none", "field"], default=None,
-                   help="billet, updated GSPH runs: fix gsph/reference remap (default none; "
-                   "field: each reset first moves the free particles to the approximant's "
-                   "value at their material points)")
-    r.add_argument("--kernels", choices=["grow", "metric"], default=None,
-                   help="billet, GSPH runs: fix gsph/reference support (default grow: isotropic "
-                   "supports grown with the largest stretch; metric: kernels that follow F, with "
-                   "search and cutoff 16 supports for sticking platens)")
-    r.add_argument("--cells", choices=["current", "pullback"], default=None,
-                   help="billet, GSPH runs: fix gsph/reference cells (default current; pullback: "
-                   "cells built among the candidates pulled back by F_acc^-1)")
+    for opt, choices, what in BILLET_CHOICES:
+        r.add_argument(opt, choices=choices, default=None, help=f"billet, {what}")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -180,8 +181,7 @@ def main(argv=None):
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
                        "--blend": args.blend, "--wall-hold": args.wall_hold,
-                       "--weight": args.weight, "--remap": args.remap,
-                       "--kernels": args.kernels, "--cells": args.cells}
+                       **{o: getattr(args, o[2:]) for o, _, _ in BILLET_CHOICES}}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
                 p.error(f"{opt} is a billet option, not for {args.scene}")

@@ -30,6 +30,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <type_traits>
 #include <vector>
 
@@ -39,6 +40,23 @@ using namespace FixConst;
 static constexpr int NF = 9;
 
 static constexpr double ORIGIN[3] = {0.0, 0.0, 0.0};
+
+// the position of a keyword's value among its choices (the order of the fix's enums), or an
+// error that lists them
+static int choice(Error *error, int iarg, const std::string &kw, const char *val,
+                  std::initializer_list<const char *> choices)
+{
+  std::string list;
+  int k = 0, n = static_cast<int>(choices.size());
+  for (const char *c : choices) {
+    if (strcmp(val, c) == 0) return k;
+    list += (k == 0) ? "" : (k + 1 == n) ? " or " : ", ";
+    list += c;
+    k++;
+  }
+  error->all(FLERR, iarg, "Fix gsph/reference: unknown {} {}: use {}", kw, val, list);
+  return -1;
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -60,25 +78,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix gsph/reference " + kw, error);
     const char *val = arg[iarg + 1];
     if (kw == "kernel") {
-      if (strcmp(val, "updated") == 0)
-        kernel_style = UPDATED;
-      else if (strcmp(val, "total") == 0)
-        kernel_style = TOTAL;
-      else if (strcmp(val, "eulerian") == 0)
-        kernel_style = EULERIAN;
-      else
-        error->all(FLERR, iarg + 1,
-                   "Fix gsph/reference: unknown kernel {}: use updated, total "
-                   "or eulerian",
-                   val);
+      kernel_style = choice(error, iarg + 1, kw, val, {"updated", "total", "eulerian"});
     } else if (kw == "integration") {
-      if (strcmp(val, "scni") == 0)
-        integration = SCNI;
-      else if (strcmp(val, "nodal") == 0)
-        integration = NODAL;
-      else
-        error->all(FLERR, iarg + 1, "Fix gsph/reference: unknown integration {}: use scni or nodal",
-                   val);
+      integration = choice(error, iarg + 1, kw, val, {"scni", "nodal"});
     } else if (kw == "every") {
       every = utils::inumeric(FLERR, val, false, lmp);
       if (every < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: every must be >= 0");
@@ -89,15 +91,7 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       listfactor = utils::numeric(FLERR, val, false, lmp);
       if (listfactor <= 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: search must be > 1");
     } else if (kw == "support") {
-      if (strcmp(val, "metric") == 0)
-        grow_support = 2;
-      else if (strcmp(val, "grow") == 0)
-        grow_support = 1;
-      else if (strcmp(val, "fixed") == 0)
-        grow_support = 0;
-      else
-        error->all(FLERR, iarg + 1,
-                   "Fix gsph/reference: support must be metric, grow or fixed, not {}", val);
+      grow_support = choice(error, iarg + 1, kw, val, {"fixed", "grow", "metric"});
     } else if (kw == "cap") {
       support_cap = utils::numeric(FLERR, val, false, lmp);
       if (support_cap < 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: cap must be >= 1");
@@ -120,20 +114,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       blend = utils::inumeric(FLERR, val, false, lmp);
       if (blend < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: blend must be >= 0");
     } else if (kw == "cells") {
-      if (strcmp(val, "pullback") == 0)
-        cell_pullback = 1;
-      else if (strcmp(val, "current") == 0)
-        cell_pullback = 0;
-      else
-        error->all(FLERR, iarg + 1, "Fix gsph/reference: cells must be current or pullback, not {}",
-                   val);
+      cell_pullback = choice(error, iarg + 1, kw, val, {"current", "pullback"});
     } else if (kw == "remap") {
-      if (strcmp(val, "field") == 0)
-        remap = 1;
-      else if (strcmp(val, "none") == 0)
-        remap = 0;
-      else
-        error->all(FLERR, iarg + 1, "Fix gsph/reference: remap must be field or none, not {}", val);
+      remap = choice(error, iarg + 1, kw, val, {"none", "field"});
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)

@@ -23,6 +23,26 @@ def mpirun_env():
     return mpi_env()
 
 
+def lattice_2d(spacing, box, block, volume, diameter):
+    """The opening of a plane-strain gsph script: a square lattice of the given spacing filling
+    region blk of the box (both "xlo xhi ylo yhi" in lattice units), every particle with the
+    given volume and diameter."""
+    return f"""
+units si
+dimension 2
+boundary f f p
+atom_style gsph
+atom_modify map array
+lattice sq {spacing}
+region box block {box} -0.5 0.5
+create_box 1 box
+region blk block {block} -0.5 0.5
+create_atoms 1 region blk
+set group all volume {volume}
+set group all diameter {diameter}
+"""
+
+
 def run_lmp(script_path, workdir, np=1, extra=(), timeout=600):
     """Run the lmp binary on a script (np > 1 through mpirun); returns the completed process."""
     exe = lmp_binary()

@@ -5,25 +5,13 @@ sheared arrangement itself do not (clipped by their bound at and near the surfac
 import numpy as np
 import pytest
 
-from conftest import run_lmp
+from conftest import lattice_2d, run_lmp
 from test_mpi import read_dump
 
 # a 2D lattice whose reference is built (run 0), then deformed homogeneously, F = [[2.5, 1.2],
 # [0, 0.3]], then reset (every 1): F_acc = F at the rebuild. The material is so soft that the
 # steps' forces do not move the particles.
-SCENE = """
-units si
-dimension 2
-boundary f f p
-atom_style gsph
-atom_modify map array
-lattice sq 0.1
-region box block -20 40 -20 40 -0.5 0.5
-create_box 1 box
-region blk block 0 10 0 8 -0.5 0.5
-create_atoms 1 region blk
-set group all volume 0.01
-set group all diameter 0.5
+SCENE = lattice_2d(0.1, "-20 40 -20 40", "0 10 0 8", 0.01, 0.5) + """
 pair_style gsph cutfactor 6
 pair_coeff * *
 fix ref all gsph/reference kernel updated every 1 search 6 cap 3 cells {cells}
@@ -63,7 +51,7 @@ def test_cells_keyword_is_checked(tmp_path):
     work = tmp_path / "bad"
     work.mkdir()
     (work / "in.run").write_text(SCENE.format(cells="voronoi"))
-    with pytest.raises(AssertionError, match="cells must be current or pullback"):
+    with pytest.raises(AssertionError, match="unknown cells voronoi: use current or pullback"):
         run_lmp(work / "in.run", work)
 
 

@@ -5,7 +5,7 @@ for exactness on affine motion and on the sticking billet (2 ranks against seria
 import numpy as np
 import pytest
 
-from conftest import run_lmp
+from conftest import lattice_2d, run_lmp
 from test_billet import assert_refused_without_resets, run_billet
 from test_mpi import read_dump
 
@@ -14,19 +14,7 @@ SPACING, RADIUS, VOL = 0.1, 0.25, 0.01
 # a perturbed 2D lattice; the reference is built on it (run 0), then displaced by a given
 # field, then one step with a reset: the material is so soft that the step's forces do not
 # move the particles (E = 1e-20), so any change of position is the remap's
-SCENE = """
-units si
-dimension 2
-boundary f f p
-atom_style gsph
-atom_modify map array
-lattice sq {spacing}
-region box block -5 20 -5 20 -0.5 0.5
-create_box 1 box
-region blk block 0 10 0 8 -0.5 0.5
-create_atoms 1 region blk
-set group all volume {vol}
-set group all diameter {diam}
+SCENE = lattice_2d(SPACING, "-5 20 -5 20", "0 10 0 8", VOL, 2 * RADIUS) + """
 displace_atoms all random 0.015 0.015 0 4321 units box
 pair_style gsph cutfactor 2
 pair_coeff * *
@@ -59,7 +47,7 @@ def mls_values(X, p, vol, R):
 def run_scene(tmp_path, tag, ux, uy, refopt):
     work = tmp_path / tag
     work.mkdir()
-    (work / "in.run").write_text(SCENE.format(spacing=SPACING, vol=VOL, diam=2 * RADIUS, ux=ux,
+    (work / "in.run").write_text(SCENE.format(ux=ux,
                                               uy=uy, refopt=refopt))
     run_lmp(work / "in.run", work)
     return [read_dump(work / f"{name}.dump")[:, 1:3] for name in ("ref", "moved", "final")]
@@ -95,7 +83,7 @@ def test_remap_keeps_affine_motion(tmp_path):
 def test_remap_refused_without_resets(tmp_path):
     work = tmp_path / "tl"
     work.mkdir()
-    script = SCENE.format(spacing=SPACING, vol=VOL, diam=2 * RADIUS, ux="0", uy="0",
+    script = SCENE.format(ux="0", uy="0",
                           refopt=" remap field").replace("kernel updated every 1",
                                                          "kernel total")
     (work / "in.run").write_text(script)
