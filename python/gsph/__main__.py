@@ -32,7 +32,7 @@ def run(args):
         kw["spacing"] = args.spacing
     for opt, key in (("strain_end", "strain_end"), ("cfl", "cfl"), ("reset_every", "every"),
                      ("platen_speed", "speed"), ("blend", "blend"), ("wall_hold", "hold"),
-                     *((o[2:], o[2:]) for o, _, _ in BILLET_CHOICES)):
+                     ("cap", "cap"), *((o[2:], o[2:]) for o, _, _ in BILLET_CHOICES)):
         if getattr(args, opt) is not None:
             kw[key] = getattr(args, opt)
     info = scene.write(out, resolution=args.resolution, variant=args.variant, **kw)
@@ -165,6 +165,10 @@ def main(argv=None):
                    "faces; centre: the planes through the end rows' centres, clipping the cells)")
     for opt, choices, what in BILLET_CHOICES:
         r.add_argument(opt, choices=choices, default=None, help=f"billet, {what}")
+    r.add_argument("--cap", type=float, default=None,
+                   help="billet, GSPH runs: fix gsph/reference cap C, the largest support "
+                   "stretch, C x the initial radius (default: 3 for grown supports, unbounded "
+                   "for --kernels metric; search and cutoff 2 C + 2, at least 6)")
     r.add_argument("--platen-speed", type=float, default=None,
                    help=f"billet: closing speed of the platens together (default "
                    f"{billet.SPEED}; the strain rate is V / {billet.L})")
@@ -180,7 +184,7 @@ def main(argv=None):
                     f"not --platen {args.platen}")
         billet_only = {"--strain-end": args.strain_end, "--cfl": args.cfl,
                        "--reset-every": args.reset_every, "--platen-speed": args.platen_speed,
-                       "--blend": args.blend, "--wall-hold": args.wall_hold,
+                       "--blend": args.blend, "--wall-hold": args.wall_hold, "--cap": args.cap,
                        **{o: getattr(args, o[2:]) for o, _, _ in BILLET_CHOICES}}
         for opt, val in billet_only.items():
             if val is not None and args.scene != "billet":
@@ -205,8 +209,10 @@ def main(argv=None):
         if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
                                            or args.platen not in (None, "stick")):
             p.error("--wall-hold sets the sticking platens of the GSPH runs")
+        if args.cap is not None and not args.cap >= 1.0:
+            p.error(f"--cap must be >= 1 (initial radii), got {args.cap}")
         for opt, val in (("--weight", args.weight), ("--kernels", args.kernels),
-                         ("--cells", args.cells)):
+                         ("--cells", args.cells), ("--cap", args.cap)):
             if val is not None and args.variant in ("tlsph", "ulsph"):
                 p.error(f"{opt} sets GSPH, not {args.variant}")
         if args.blend is not None and args.blend < 0:

@@ -166,7 +166,7 @@ def initial_spacing(pts, dx, arrangement):
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
           stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face",
-          weight="cell", remap="none", kernels="grow", cells="current"):
+          weight="cell", remap="none", kernels="grow", cells="current", cap=None):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -232,8 +232,13 @@ variable force equal c_pv[2]*lx"""
         else:
             write_gsph_data(workdir / "billet.data", pts, vol, RHO * vol, R, box)
             # supports that follow F grow with the largest stretch, uncapped (about 6 initial
-            # radii by strain 0.8, whose quadratic fit reaches 1.5 times as far)
-            cut = 16.0 if kernels == "metric" else 6.0
+            # radii by strain 0.8, whose quadratic fit reaches 1.5 times as far) unless capped;
+            # a capped support needs its cap twice and room for the cell (its reach and a
+            # neighbour's support: 2 C + 1 stopped the fine unstructured billet)
+            if kernels == "metric" and cap is None:
+                cut = 16.0
+            else:
+                cut = max(6.0, 2.0 * (cap or 0.0) + 2.0)
             # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
             # equilibrium (virial theorem) and free of the held rows' impulses
             hc = " hold centre" if centre else ""
@@ -266,7 +271,7 @@ neigh_modify every 1 delay 0 check yes one 10000 page 200000
 read_data billet.data
 pair_style gsph cutfactor {cut}{stab}{" weight volume" if weight == "volume" else ""}
 pair_coeff * *
-fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}{" remap field" if remap == "field" else ""}{" support metric" if kernels == "metric" else ""}{" cells pullback" if cells == "pullback" else ""}
+fix ref all gsph/reference kernel {kernel} integration {integ} every {every} search {cut}{shape}{"" if spacing is None else f" spacing {spacing}"}{f" blend {blend}" if blend else ""}{" remap field" if remap == "field" else ""}{" support metric" if kernels == "metric" else ""}{" cells pullback" if cells == "pullback" else ""}{"" if cap is None else f" cap {cap:g}"}
 fix mat all gsph/material neohookean E {E} nu {NU} rho {RHO}
 {integ_cmd}
 {walls}
@@ -309,6 +314,7 @@ run 10000000
             "remap": remap if gsph and kernel_of(variant) == "updated" else None,
             "kernels": kernels if gsph else None,
             "cells": cells if gsph else None,
+            "cap": cap if gsph else None,
             "platen_speed": speed}
 
 

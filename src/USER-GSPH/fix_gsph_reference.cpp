@@ -196,7 +196,7 @@ void FixGSPHReference::init()
   cutlist = listfactor * rinit;
   // a grown support must still leave room for the cell within the candidate radius
   rcap = support_cap > 0.0 ? support_cap * rinit : 0.5 * cutlist;
-  if (grow_support == 1 && rcap >= cutlist)
+  if ((grow_support == 1 || (grow_support == 2 && support_cap > 0.0)) && rcap >= cutlist)
     error->all(FLERR,
                "Fix gsph/reference: support cap {} must stay below the search factor {} (the "
                "cells need room within the search radius)",
@@ -443,7 +443,7 @@ void FixGSPHReference::remap_positions()
       for (int a = 0; a < 3; a++) rel[3 * k + a] = d[a];
       vol[k] = vfrac[j];
       rad[k] = radius[j];
-      if (metric) GSPH::support_metric(facc[j], &G[9 * static_cast<size_t>(k)]);
+      if (metric) GSPH::support_metric(facc[j], &G[9 * static_cast<size_t>(k)], support_cap);
     }
     GSPH::MLSNodes nodes{};
     nodes.n = np;
@@ -549,7 +549,8 @@ void FixGSPHReference::support_extents(int nall)
   }
   buf_G.resize(9 * static_cast<size_t>(nall));
   for (int j = 0; j < nall; j++)
-    buf_ext[j] = radius[j] * GSPH::support_metric(facc[j], &buf_G[9 * static_cast<size_t>(j)]);
+    buf_ext[j] =
+        radius[j] * GSPH::support_metric(facc[j], &buf_G[9 * static_cast<size_t>(j)], support_cap);
 }
 
 /* ----------------------------------------------------------------------

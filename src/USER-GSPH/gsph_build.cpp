@@ -46,7 +46,7 @@ namespace {
 
 }    // namespace
 
-double support_metric(const double F[9], double G[9])
+double support_metric(const double F[9], double G[9], double cap)
 {
   Eigen::Matrix3d M;
   M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
@@ -56,12 +56,17 @@ double support_metric(const double F[9], double G[9])
     for (int c = 0; c < 9; c++) G[c] = (c % 4 == 0) ? 1.0 : 0.0;
     return 1.0;
   }
+  // the stretch of each axis, at least 1 and at most the cap
+  auto axis = [cap](double s) {
+    const double a = max_of(s, 1.0);
+    return cap >= 1.0 && a > cap ? cap : a;
+  };
   Eigen::Vector3d inv;
-  for (int k = 0; k < 3; k++) inv(k) = 1.0 / max_of(sv(k), 1.0);
+  for (int k = 0; k < 3; k++) inv(k) = 1.0 / axis(sv(k));
   const Eigen::Matrix3d Gm = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
   for (int a = 0; a < 3; a++)
     for (int b = 0; b < 3; b++) G[3 * a + b] = Gm(a, b);
-  return max_of(sv(0), 1.0);
+  return axis(sv(0));
 }
 
 /* ---------------------------------------------------------------------- */

@@ -14,8 +14,9 @@ namespace GSPH {
 // 3x3), but never narrower than that sphere: G = V diag(1 / max(sigma_k, 1)) U^T for the SVD
 // F = U diag(sigma) V^T, so the support has semi-axes R max(sigma_k, 1). Writes G (row-major)
 // and returns max(sigma_max, 1), the factor of the largest extent of the support. When F is
-// singular or not finite, G = I and the result is 1.
-double support_metric(const double F[9], double G[9]);
+// singular or not finite, G = I and the result is 1. cap >= 1 also bounds the stretch:
+// semi-axes R min(max(sigma_k, 1), cap) (cap <= 0: unbounded).
+double support_metric(const double F[9], double G[9], double cap = 0.0);
 
 // Drops the partners with negligible gradients and corrects the kept ones to exact linear
 // consistency. x[3 * c] are the candidates' positions relative to the particle, B[3 * c] their

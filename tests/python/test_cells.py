@@ -67,3 +67,16 @@ def test_billet_kernels_and_cells_reach_the_input(tmp_path):
     assert " support metric cells pullback" in text and "cutfactor 16" in text
     assert "search 16" in text
     assert_refused(tmp_path, "--cells", "pullback", ("tlsph",))
+
+
+def test_billet_cap_bounds_the_metric_and_its_search(tmp_path):
+    """--cap 3 with --kernels metric: fix gsph/reference cap 3 (support_metric's axes at most
+    3 initial radii, unit-tested in test_build) and search and cutoff 8 supports instead of 16;
+    refused for MACHDYN and below 1."""
+    from test_billet import assert_refused, run_billet
+    s = run_billet(tmp_path / "c", "--strain-end", "0.05", "--kernels", "metric", "--cap", "3")
+    assert s["cap"] == 3.0 and s["kernels"] == "metric"
+    text = (tmp_path / "c" / "in.billet").read_text()
+    assert " support metric cap 3" in text and "cutfactor 8" in text and "search 8" in text
+    assert_refused(tmp_path, "--cap", "3", ("tlsph",))
+    assert_refused(tmp_path, "--cap", "0.5", ("updated",))

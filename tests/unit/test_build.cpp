@@ -115,3 +115,18 @@ TEST(SupportMetric, FloorsSingularValues)
   EXPECT_EQ(support_metric(F0, G), 1.0);
   for (int k = 0; k < 9; k++) EXPECT_EQ(G[k], (k % 4 == 0) ? 1.0 : 0.0);
 }
+
+TEST(SupportMetric, CapBoundsTheStretch)
+{
+  // F = R diag(4, 0.5, 1.5): with cap 2 the semi-axes are 2, 1, 1.5, so G = diag(1/2, 1, 1/1.5)
+  // R^T and the extent factor 2; a cap above the stretch changes nothing
+  const double c = std::cos(M_PI / 6.0), s = std::sin(M_PI / 6.0);
+  const double F[9] = {4.0 * c, -0.5 * s, 0.0, 4.0 * s, 0.5 * c, 0.0, 0.0, 0.0, 1.5};
+  double G[9], Gfree[9], Gbig[9];
+  EXPECT_NEAR(support_metric(F, G, 2.0), 2.0, 1.0e-14);
+  const double Gx[9] = {0.5 * c, 0.5 * s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0 / 1.5};
+  for (int k = 0; k < 9; k++) EXPECT_NEAR(G[k], Gx[k], 1.0e-14) << k;
+  EXPECT_NEAR(support_metric(F, Gfree), 4.0, 1.0e-14);
+  EXPECT_NEAR(support_metric(F, Gbig, 5.0), 4.0, 1.0e-14);
+  for (int k = 0; k < 9; k++) EXPECT_EQ(Gbig[k], Gfree[k]) << k;
+}
