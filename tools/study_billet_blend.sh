@@ -6,9 +6,10 @@
 # arrangements, also with the platens through the end rows' centres (--wall-hold centre), and
 # with those and the particles' volumes as quadrature weights (--weight volume), then with resets
 # that keep the material points (--remap field, names ...-remap) and with kernels that follow F
-# and pulled-back cells as well (--kernels metric --cells pullback, ...-remap-metric); on the
-# medium structured billet also blend over 25 / 100 steps and with resets every 50 / 200
-# steps. Two runs at a time, about 60 min on 2 cores (the fine metric runs take 11 min).
+# and pulled-back cells as well (--kernels metric --cells pullback, ...-remap-metric), each
+# also with the arrivals held on the field (--arrive field, ...-arrive); on the medium
+# structured billet also blend over 25 / 100 steps and with resets every 50 / 200 steps. Two
+# runs at a time, about 90 min on 2 cores (the fine metric runs take 4-11 min).
 # Usage: tools/study_billet_blend.sh [OUTDIR]   (default results/billet-blend)
 source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
 study_init "${1:-}" results/billet-blend
@@ -34,9 +35,10 @@ for w in cell volume; do
 done
 # the best so far: volume weights with resets that keep the material points, and with kernels
 # and cells that follow F as well
-for opts in remap remap-metric; do
+for opts in remap remap-metric remap-arrive remap-metric-arrive; do
   extra=(--remap field)
-  [[ $opts == remap-metric ]] && extra+=(--kernels metric --cells pullback)
+  [[ $opts == *metric* ]] && extra+=(--kernels metric --cells pullback)
+  [[ $opts == *arrive ]] && extra+=(--arrive field)
   for res in coarse medium fine; do
     run "structured-$res-centre-volume-$opts" --resolution $res --blend 50 --wall-hold centre \
       --weight volume "${extra[@]}" &
@@ -52,8 +54,8 @@ run m-e200-blend100 --resolution medium --reset-every 200 --blend 100; wait
 run m-e50-off --resolution medium --reset-every 50 &
 run m-e200-off --resolution medium --reset-every 200; wait
 {
-  echo "| run | resolution | arrangement | reset every | blend | wall hold | weight | remap | kernels | cells | trip | least ratio at (X, Y) / L | distance from FE at 0.5 / 0.6 / 0.7 | steps | loop s |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| run | resolution | arrangement | reset every | blend | wall hold | weight | remap | kernels | cells | arrive | trip | least ratio at (X, Y) / L | distance from FE at 0.5 / 0.6 / 0.7 | steps | loop s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   for s in "$OUT"/*/summary.json; do
     "$PY" - "$s" <<'PYEOF'
 import json, sys
@@ -68,7 +70,8 @@ dist = " / ".join(f"{fe[e]:.2f}" if e in fe else "-" for e in (0.5, 0.6, 0.7))
 print(f"| {Path(sys.argv[1]).parent.name} | {s['resolution']} | {s['arrangement']} "
       f"| {s['reset_every']} | {s.get('blend') or 0} | {s.get('wall_hold') or 'face'} "
       f"| {s.get('weight') or 'cell'} | {s.get('remap') or 'none'} "
-      f"| {s.get('kernels') or 'grow'} | {s.get('cells') or 'current'} | {trip} "
+      f"| {s.get('kernels') or 'grow'} | {s.get('cells') or 'current'} "
+      f"| {s.get('arrive') or 'centre'} | {trip} "
       f"| {where} | {dist} "
       f"| {s['steps']} | {s['loop_s']:.1f} |")
 PYEOF

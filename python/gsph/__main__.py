@@ -2,7 +2,7 @@
 [--platen stick|slip|symmetric] [--stabilizer linear|quadratic] [--stabilize ALPHA] [--spacing C]
 [--strain-end E] [--cfl C] [--reset-every N] [--blend N] [--wall-hold face|centre]
 [--weight cell|volume] [--remap none|field]
-[--kernels grow|metric] [--cells current|pullback]
+[--kernels grow|metric] [--cells current|pullback] [--cap C] [--arrive centre|field]
 [--platen-speed V] [--np N] --out DIR"""
 import argparse
 import json
@@ -127,7 +127,11 @@ BILLET_CHOICES = (
      "isotropic supports grown with the largest stretch; metric: kernels that follow F, with "
      "search and cutoff 16 supports for sticking platens)"),
     ("--cells", ["current", "pullback"], "GSPH runs: fix gsph/reference cells (default current; "
-     "pullback: cells built among the candidates pulled back by F_acc^-1)"))
+     "pullback: cells built among the candidates pulled back by F_acc^-1)"),
+    ("--arrive", ["centre", "field"], "sticking GSPH runs with --wall-hold centre: how the "
+     "platens hold particles that arrive after the start (default centre: whole, once the "
+     "centre reaches the plane; field: fix gsph/wall arrive field, the field at the cell's "
+     "face sticks, by a penalty of 100 E, the centre stays free)"))
 
 
 def main(argv=None):
@@ -209,10 +213,15 @@ def main(argv=None):
         if args.wall_hold is not None and (args.variant in ("tlsph", "ulsph")
                                            or args.platen not in (None, "stick")):
             p.error("--wall-hold sets the sticking platens of the GSPH runs")
+        if args.arrive == "field" and (args.variant in ("tlsph", "ulsph")
+                                       or args.platen not in (None, "stick")
+                                       or args.wall_hold != "centre"):
+            p.error("--arrive field sets the sticking GSPH platens with --wall-hold centre")
         if args.cap is not None and not args.cap >= 1.0:
             p.error(f"--cap must be >= 1 (initial radii), got {args.cap}")
         for opt, val in (("--weight", args.weight), ("--kernels", args.kernels),
-                         ("--cells", args.cells), ("--cap", args.cap)):
+                         ("--cells", args.cells), ("--cap", args.cap),
+                         ("--arrive", args.arrive)):
             if val is not None and args.variant in ("tlsph", "ulsph"):
                 p.error(f"{opt} sets GSPH, not {args.variant}")
         if args.blend is not None and args.blend < 0:

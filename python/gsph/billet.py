@@ -17,6 +17,8 @@ SYM_DT_FACTOR = 0.07
 NN_TRIP = 0.5         # clumping: nearest neighbour below this fraction of the spacing that the
                       # local F predicts (sigma_min(F) * initial spacing), see compute gsph/health
 RESOLUTIONS = {"coarse": 20, "medium": 40, "fine": 80}
+# --arrive field: penalty stiffness of the arrivals' stuck material points, in units of E
+ARRIVE_K = 100.0
 # Stabilizers (pair_style gsph stabilize, README "Stabilization"): "quadratic" penalises the
 # deviation from the quadratic-basis MLS fit over 1.5x the supports, scaled by the smallest
 # spacing (the default: it leaves smooth barrelling alone and holds squeezed columns);
@@ -166,7 +168,8 @@ def initial_spacing(pts, dx, arrangement):
 def write(workdir, resolution="coarse", variant="updated", arrangement="structured",
           platen="stick", support=None, cfl=0.3, every=100, stabilize=None, spacing=None,
           stabilizer=STABILIZER, strain_end=STRAIN_END, speed=SPEED, blend=0, hold="face",
-          weight="cell", remap="none", kernels="grow", cells="current", cap=None):
+          weight="cell", remap="none", kernels="grow", cells="current", cap=None,
+          arrive="centre"):
     import os
     support = float(os.environ.get("GSPH_SUPPORT", "2.0")) if support is None else support
     n = _across(resolution)
@@ -196,7 +199,8 @@ def write(workdir, resolution="coarse", variant="updated", arrangement="structur
     for what, val, allowed in (("the quadrature weight", weight, ("cell", "volume")),
                                ("the reset remap", remap, ("none", "field")),
                                ("the kernel supports", kernels, ("grow", "metric")),
-                               ("the cells", cells, ("current", "pullback"))):
+                               ("the cells", cells, ("current", "pullback")),
+                               ("the arrivals' hold", arrive, ("centre", "field"))):
         if val not in allowed:
             raise ValueError(f"billet: {what} must be {' or '.join(allowed)}, not {val}")
     v = 0.5 * speed
@@ -242,6 +246,12 @@ variable force equal c_pv[2]*lx"""
             # fvir: the same force from the stresses, -sum sigma_yy V / gap, exact in static
             # equilibrium (virial theorem) and free of the held rows' impulses
             hc = " hold centre" if centre else ""
+            if arrive == "field":
+                if not centre:
+                    raise ValueError("billet: --arrive field needs --wall-hold centre")
+                # particles arriving on a platen stick by the field at their cells' faces
+                # (fix gsph/wall arrive field K), not by their centres; K = 100 E
+                hc += f" arrive field {ARRIVE_K * E:g}"
             walls = f"""fix bot all gsph/wall y lo {wall_lo:.12g} vel {v} {platen}{hc}
 fix top all gsph/wall y hi {wall_hi:.12g} vel {-v} {platen}{hc}
 compute pst all property/atom syy vol
@@ -315,6 +325,7 @@ run 10000000
             "kernels": kernels if gsph else None,
             "cells": cells if gsph else None,
             "cap": cap if gsph else None,
+            "arrive": (arrive if gsph and platen == "stick" else None),
             "platen_speed": speed}
 
 

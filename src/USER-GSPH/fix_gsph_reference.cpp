@@ -417,50 +417,58 @@ void FixGSPHReference::reset_reference()
 void FixGSPHReference::remap_positions()
 {
   const int nlocal = atom->nlocal;
-  double **x = atom->x, **x0 = atom->x0;
-  const double *vfrac = atom->vfrac, *radius = atom->radius;
+  double **x = atom->x;
   buf_xr.assign(3 * static_cast<size_t>(nlocal), 0.0);
-  std::vector<double> rel, vol, rad, N, G;
-  const bool metric = (grow_support == 2);
+  std::vector<double> N;
   // the ghosts' F_acc (support metric) are only current right after a build
-  if (metric) comm->forward_comm(this);
+  if (grow_support == 2) comm->forward_comm(this);
   for (int i = 0; i < nlocal; i++) {
     for (int a = 0; a < 3; a++) buf_xr[3 * i + a] = x[i][a];
     if (!(atom->mask[i] & groupbit) || npartner[i] == 0) continue;
     bool held = false;
     for (auto *w : allwalls) held = held || w->holds(i);
     if (held) continue;
-    const int np = npartner[i];
-    rel.resize(3 * static_cast<size_t>(np));
-    vol.resize(np);
-    rad.resize(np);
-    N.resize(np);
-    if (metric) G.resize(9 * static_cast<size_t>(np));
-    for (int k = 0; k < np; k++) {
-      const int j = pindex[i][k];
-      double d[3] = {x0[j][0] - x0[i][0], x0[j][1] - x0[i][1], x0[j][2] - x0[i][2]};
-      domain->minimum_image(FLERR, d);
-      for (int a = 0; a < 3; a++) rel[3 * k + a] = d[a];
-      vol[k] = vfrac[j];
-      rad[k] = radius[j];
-      if (metric) GSPH::support_metric(facc[j], &G[9 * static_cast<size_t>(k)], support_cap);
-    }
-    GSPH::MLSNodes nodes{};
-    nodes.n = np;
-    nodes.x = reinterpret_cast<const double(*)[3]>(rel.data());
-    nodes.vol = vol.data();
-    nodes.R = rad.data();
-    if (metric) nodes.G = reinterpret_cast<const double(*)[9]>(G.data());
-    const int st = GSPH::mls_shape(domain->dimension, ORIGIN, nodes, radius[i], N.data(), nullptr,
-                                   nullptr, rcond_min);
-    if (st != GSPH::MLS_OK) continue;    // keep the parameter where the old fit is singular
+    // keep the parameter where the old fit is singular
+    if (!field_shape(i, ORIGIN, N)) continue;
     double xh[3] = {0.0, 0.0, 0.0};
-    for (int k = 0; k < np; k++) {
+    for (int k = 0; k < npartner[i]; k++) {
       const int j = pindex[i][k];
       for (int a = 0; a < 3; a++) xh[a] += N[k] * (x[j][a] - x[i][a]);
     }
     for (int a = 0; a < 3; a++) buf_xr[3 * i + a] = x[i][a] + xh[a];
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+bool FixGSPHReference::field_shape(int i, const double d[3], std::vector<double> &N)
+{
+  double **x0 = atom->x0;
+  const double *vfrac = atom->vfrac, *radius = atom->radius;
+  const bool metric = (grow_support == 2);
+  const int np = npartner[i];
+  fs_rel.resize(3 * static_cast<size_t>(np));
+  fs_vol.resize(np);
+  fs_rad.resize(np);
+  N.resize(np);
+  if (metric) fs_G.resize(9 * static_cast<size_t>(np));
+  for (int k = 0; k < np; k++) {
+    const int j = pindex[i][k];
+    double r[3] = {x0[j][0] - x0[i][0], x0[j][1] - x0[i][1], x0[j][2] - x0[i][2]};
+    domain->minimum_image(FLERR, r);
+    for (int a = 0; a < 3; a++) fs_rel[3 * k + a] = r[a];
+    fs_vol[k] = vfrac[j];
+    fs_rad[k] = radius[j];
+    if (metric) GSPH::support_metric(facc[j], &fs_G[9 * static_cast<size_t>(k)], support_cap);
+  }
+  GSPH::MLSNodes nodes{};
+  nodes.n = np;
+  nodes.x = reinterpret_cast<const double(*)[3]>(fs_rel.data());
+  nodes.vol = fs_vol.data();
+  nodes.R = fs_rad.data();
+  if (metric) nodes.G = reinterpret_cast<const double(*)[9]>(fs_G.data());
+  return GSPH::mls_shape(domain->dimension, d, nodes, radius[i], N.data(), nullptr, nullptr,
+                         rcond_min) == GSPH::MLS_OK;
 }
 
 /* ----------------------------------------------------------------------

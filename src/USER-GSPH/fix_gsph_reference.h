@@ -62,6 +62,14 @@ class FixGSPHReference : public Fix {
 
   int kernel() const { return kernel_style; }
   double max_initial_radius() const;
+  // linear shape values N[k] of local atom i's partners pindex_of(i)[k] at the reference point
+  // x0_i + d: the field there is sum_k N[k] x_j; false where the fit is singular. Support
+  // metric needs the ghosts' F_acc current (forward comm) first.
+  bool field_shape(int i, const double d[3], std::vector<double> &N);
+  int partners_of(int i) const { return npartner[i]; }
+  const int *pindex_of(int i) const { return pindex[i]; }
+  const double *facc_of(int i) const { return facc[i]; }
+  bool metric_supports() const { return grow_support == 2; }
 
  protected:
   int kernel_style, integration, every;
@@ -96,6 +104,7 @@ class FixGSPHReference : public Fix {
   std::vector<class FixGSPHWall *> walls;       // walls whose plane bounds the cells (hold centre)
   std::vector<class FixGSPHWall *> allwalls;    // every gsph/wall (remap skips what they hold)
   int remap = 0;    // reset: move free particles to the field's value at their material point
+  std::vector<double> fs_rel, fs_vol, fs_rad, fs_G;    // field_shape scratch
   int cell_pullback = 0;          // build the cells among the candidates pulled back by F_acc^-1
   std::vector<double> buf_xr;     // remapped positions of the local atoms
   int blend = 0;                  // steps over which a reset's force jump fades out (0: off)

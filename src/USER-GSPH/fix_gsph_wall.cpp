@@ -9,13 +9,16 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_gsph_reference.h"
 #include "memory.h"
+#include "modify.h"
 #include "update.h"
 
 #include "gsph_tensor.h"
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -65,6 +68,14 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, iarg + 1, "Fix gsph/wall: hold must be centre or face, not {}",
                    arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "arrive") == 0) {
+      if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "fix gsph/wall arrive", error);
+      if (strcmp(arg[iarg + 1], "field") != 0)
+        error->all(FLERR, iarg + 1, "Fix gsph/wall: arrive must be field, not {}", arg[iarg + 1]);
+      kfield = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (!(kfield > 0.0))
+        error->all(FLERR, iarg + 2, "Fix gsph/wall: arrive field stiffness must be > 0");
+      iarg += 3;
     } else if (strcmp(arg[iarg], "slip") == 0) {
       stick = 0;
       iarg++;
@@ -74,8 +85,10 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
   }
   if (dir == 2 && domain->dimension == 2)
     error->all(FLERR, "Fix gsph/wall: no z wall in a 2d simulation");
+  if (kfield > 0.0 && !(stick && hold_centre))
+    error->all(FLERR, "Fix gsph/wall: arrive field needs stick and hold centre");
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 5;
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -83,7 +96,8 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
 
   if (stick) {
     restart_peratom = 1;
-    maxexchange = 1;
+    maxexchange = kfield > 0.0 ? 7 : 1;
+    comm_reverse = kfield > 0.0 ? 3 : 0;
     FixGSPHWall::grow_arrays(atom->nmax);
     atom->add_callback(Atom::GROW);
     atom->add_callback(Atom::RESTART);
@@ -101,6 +115,7 @@ FixGSPHWall::~FixGSPHWall()
     atom->delete_callback(id, Atom::RESTART);
   }
   memory->destroy(captured);
+  memory->destroy(fieldhold);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -112,20 +127,29 @@ int FixGSPHWall::setmask()
 
 /* ---------------------------------------------------------------------- */
 
-void FixGSPHWall::init() {}
+void FixGSPHWall::init()
+{
+  ref = nullptr;
+  if (kfield > 0.0) {
+    auto fixes = modify->get_fix_by_style("^gsph/reference");
+    if (fixes.empty()) error->all(FLERR, "Fix gsph/wall arrive field needs fix gsph/reference");
+    ref = dynamic_cast<FixGSPHReference *>(fixes[0]);
+  }
+}
 
 /* ---------------------------------------------------------------------- */
 
 void FixGSPHWall::setup(int vflag)
 {
   post_force(vflag);
+  started = true;
 }
 
 /* ---------------------------------------------------------------------- */
 
 bool FixGSPHWall::on_wall(int i) const
 {
-  if (stick) return captured[i] > 0.0;
+  if (stick) return captured[i] > 0.0 && captured[i] < 3.0;    // the field holds no centre
   return side * (atom->x[i][dir] - pos) <= offset(i);
 }
 
@@ -149,16 +173,105 @@ bool FixGSPHWall::body_plane(double n[3], double &c) const
 
 double FixGSPHWall::offset(int i) const
 {
-  if (hold_centre) return 0.0;
+  return hold_centre ? 0.0 : face_offset(i);
+}
+
+/* ----------------------------------------------------------------------
+   half the extent of the particle's deformed initial cell along the wall normal
+------------------------------------------------------------------------- */
+
+double FixGSPHWall::face_offset(int i) const
+{
   const double *F = atom->smd_data_9[i];
-  const double Fa = fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) + fabs(F[3 * dir + 2]);
   const double J = GSPH::det3(F);
-  // initial volume from the reference volume and the deformation up to now
   const double v0 = (J > 0.0 && atom->rho[i] > 0.0) ? atom->rmass[i] / (atom->rho[i] * J)
                                                     : atom->vfrac[i];
   const double s0 = std::pow(v0, 1.0 / domain->dimension);
-  return 0.5 * s0 *
-      (domain->dimension == 2 && dir < 2 ? fabs(F[3 * dir]) + fabs(F[3 * dir + 1]) : Fa);
+  double Fa = 0.0;
+  for (int k = 0; k < domain->dimension; k++) Fa += fabs(F[3 * dir + k]);
+  return 0.5 * s0 * Fa;
+}
+
+/* ----------------------------------------------------------------------
+   arrive field: the material point at the face of particle i's cell, below its centre, sticks
+   where the field puts it now (on the plane); its offset from the particle in the initial
+   configuration is F^-1 (x_f - x_i)
+------------------------------------------------------------------------- */
+
+void FixGSPHWall::capture_on_field(int i)
+{
+  double *h = fieldhold[i];
+  double dc[3] = {0.0, 0.0, 0.0};
+  dc[dir] = -side * face_offset(i);
+  double Finv[9];
+  GSPH::inv3(atom->smd_data_9[i], Finv);
+  for (int a = 0; a < 3; a++)
+    h[3 + a] = Finv[3 * a] * dc[0] + Finv[3 * a + 1] * dc[1] + Finv[3 * a + 2] * dc[2];
+  // the stuck point is where the field puts X_f at the next force evaluation (after the
+  // ghosts' kernel metrics are current): pending until then
+  h[0] = h[1] = h[2] = std::numeric_limits<double>::quiet_NaN();
+  captured[i] = 3.0;
+}
+
+/* ----------------------------------------------------------------------
+   arrive field: the energy K |x_h(X_f) - x_s|^2 / 2 of each particle held on the field, x_h
+   the linear MLS field of its partners at its material point X_f and x_s the stuck point
+   (moving with the wall); the partners' forces -K N_J(X_f) r, ghosts' by reverse comm
+------------------------------------------------------------------------- */
+
+void FixGSPHWall::field_penalties()
+{
+  double **x = atom->x, **f = atom->f;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  // the partners' kernel metrics are only current on ghosts right after a build
+  if (ref->metric_supports()) comm->forward_comm(ref);
+  fpen.assign(3 * static_cast<size_t>(nall), 0.0);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit) || captured[i] != 3.0) continue;
+    double d[3], r[3] = {0.0, 0.0, 0.0};
+    field_point(i, d);
+    if (!ref->field_shape(i, d, Nf))
+      error->one(FLERR, "Fix gsph/wall arrive field: singular MLS fit at the face of atom {}",
+                 atom->tag[i]);
+    const int np = ref->partners_of(i);
+    const int *idx = ref->pindex_of(i);
+    for (int k = 0; k < np; k++)
+      for (int a = 0; a < 3; a++) r[a] += Nf[k] * x[idx[k]][a];
+    double *h = fieldhold[i];
+    if (std::isnan(h[0]))    // just caught: it sticks where the field has it, on the plane
+      for (int a = 0; a < 3; a++) h[a] = r[a];
+    for (int a = 0; a < 3; a++) r[a] -= (a == dir) ? pos : h[a];
+    if (domain->dimension == 2) r[2] = 0.0;
+    for (int k = 0; k < np; k++)
+      for (int a = 0; a < 3; a++) fpen[3 * idx[k] + a] -= kfield * Nf[k] * r[a];
+    for (int a = 0; a < 3; a++) fwall[a] += kfield * r[a];
+  }
+  comm->reverse_comm(this);
+  for (int j = 0; j < nlocal; j++)
+    for (int a = 0; a < 3; a++) f[j][a] += fpen[3 * j + a];
+}
+
+int FixGSPHWall::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int a = 0; a < 3; a++) buf[m++] = fpen[3 * i + a];
+  return m;
+}
+
+void FixGSPHWall::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    for (int a = 0; a < 3; a++) fpen[3 * list[k] + a] += buf[m++];
+}
+
+// X_f - X_i in the reference configuration: F_acc times its initial offset
+void FixGSPHWall::field_point(int i, double *d) const
+{
+  const double *Fa = ref->facc_of(i), *h = fieldhold[i];
+  for (int a = 0; a < 3; a++) d[a] = Fa[3 * a] * h[3] + Fa[3 * a + 1] * h[4] + Fa[3 * a + 2] * h[5];
 }
 
 /* ----------------------------------------------------------------------
@@ -172,6 +285,16 @@ void FixGSPHWall::post_integrate()
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    if (kfield > 0.0 && captured[i] == 0.0 && side * (x[i][dir] - pos) <= face_offset(i))
+      capture_on_field(i);
+    if (kfield > 0.0 && captured[i] == 3.0) {
+      // a centre held on the field only cannot pass the plane
+      if (side * (x[i][dir] - pos) < 0.0) {
+        x[i][dir] = pos;
+        if (side * (v[i][dir] - vel) < 0.0) v[i][dir] = vel;
+      }
+      continue;
+    }
     const double off = offset(i);
     if (side * (x[i][dir] - pos) <= off) {
       const double vold[3] = {v[i][0], v[i][1], v[i][2]};
@@ -202,12 +325,17 @@ void FixGSPHWall::post_force(int)
     fwall[k] = fimp[k];
     fimp[k] = 0.0;
   }
+  // first the penalties of the particles held on the field, whose partners may be held
+  // whole (their forces then go to the wall below)
+  if (kfield > 0.0 && started) field_penalties();
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double off = offset(i);
     if (stick) {
-      if (side * (x[i][dir] - pos) <= off) captured[i] = 1.0;
-      if (captured[i] == 0.0) continue;
+      // arrive field: only the first setup holds particles whole (the end rows)
+      if (captured[i] == 0.0 && side * (x[i][dir] - pos) <= off && (kfield == 0.0 || !started))
+        captured[i] = 1.0;
+      if (captured[i] == 0.0 || captured[i] == 3.0) continue;
       for (int k = 0; k < 3; k++) {
         fwall[k] += f[i][k];
         f[i][k] = 0.0;
@@ -230,6 +358,12 @@ void FixGSPHWall::post_force(int)
 double FixGSPHWall::compute_vector(int n)
 {
   if (n == 3) return pos;
+  if (n == 4) {    // particles held on the field (arrive field)
+    double c = 0.0, all = 0.0;
+    for (int i = 0; stick && i < atom->nlocal; i++) c += (captured[i] == 3.0) ? 1.0 : 0.0;
+    MPI_Allreduce(&c, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+    return all;
+  }
   if (force_flag == 0) {
     MPI_Allreduce(fwall, fwall_all, 3, MPI_DOUBLE, MPI_SUM, world);
     force_flag = 1;
@@ -258,35 +392,54 @@ void FixGSPHWall::restart(char *buf)
 void FixGSPHWall::grow_arrays(int nmax)
 {
   memory->grow(captured, nmax, "gsph/wall:captured");
+  if (kfield > 0.0) memory->grow(fieldhold, nmax, 6, "gsph/wall:fieldhold");
 }
 
 void FixGSPHWall::copy_arrays(int i, int j, int)
 {
-  captured[j] = captured[i];
+  double buf[7];
+  pack_values(i, buf);
+  unpack_values(j, buf);
 }
 
 void FixGSPHWall::set_arrays(int i)
 {
-  captured[i] = 0.0;
+  const double zero[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  unpack_values(i, zero);
+}
+
+// the per-atom values: captured, then (arrive field) the stuck point and offset
+int FixGSPHWall::pack_values(int i, double *buf) const
+{
+  buf[0] = captured[i];
+  if (!(kfield > 0.0)) return 1;
+  for (int k = 0; k < 6; k++) buf[1 + k] = fieldhold[i][k];
+  return 7;
+}
+
+int FixGSPHWall::unpack_values(int i, const double *buf)
+{
+  captured[i] = buf[0];
+  if (!(kfield > 0.0)) return 1;
+  for (int k = 0; k < 6; k++) fieldhold[i][k] = buf[1 + k];
+  return 7;
 }
 
 int FixGSPHWall::pack_exchange(int i, double *buf)
 {
-  buf[0] = captured[i];
-  return 1;
+  return pack_values(i, buf);
 }
 
 int FixGSPHWall::unpack_exchange(int nlocal, double *buf)
 {
-  captured[nlocal] = buf[0];
-  return 1;
+  return unpack_values(nlocal, buf);
 }
 
 int FixGSPHWall::pack_restart(int i, double *buf)
 {
-  buf[0] = 2;
-  buf[1] = captured[i];
-  return 2;
+  const int n = pack_values(i, buf + 1);
+  buf[0] = n + 1;
+  return n + 1;
 }
 
 void FixGSPHWall::unpack_restart(int nlocal, int nth)
@@ -294,20 +447,20 @@ void FixGSPHWall::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  captured[nlocal] = extra[nlocal][m + 1];
+  unpack_values(nlocal, &extra[nlocal][m + 1]);
 }
 
 int FixGSPHWall::size_restart(int)
 {
-  return 2;
+  return kfield > 0.0 ? 8 : 2;
 }
 
 int FixGSPHWall::maxsize_restart()
 {
-  return 2;
+  return kfield > 0.0 ? 8 : 2;
 }
 
 double FixGSPHWall::memory_usage()
 {
-  return stick ? atom->nmax * sizeof(double) : 0.0;
+  return stick ? atom->nmax * sizeof(double) * (kfield > 0.0 ? 7 : 1) : 0.0;
 }

@@ -14,6 +14,8 @@ FixStyle(gsph/wall,FixGSPHWall);
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 // A rigid plane (x, y or z = const, optionally moving at constant speed) that particles cannot
@@ -43,6 +45,8 @@ class FixGSPHWall : public Fix {
   void unpack_restart(int, int) override;
   int size_restart(int) override;
   int maxsize_restart() override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
 
   // hold centre: the wall holds particle centres on its plane, which bounds the body there
   bool holds_centre() const { return hold_centre; }
@@ -57,10 +61,23 @@ class FixGSPHWall : public Fix {
   double pos, vel;
   double fwall[3], fwall_all[3], fimp[3];
   int force_flag;
-  double *captured;    // stick mode: 1 once the particle touched the wall
+  double *captured;    // stick mode: 1 once the particle touched the wall (3: held on the field)
+  // arrive field K: particles that arrive after the start stick by the field at the face of
+  // their cell, by a penalty of stiffness K, their centres left free
+  double kfield = 0.0;
+  double **fieldhold = nullptr;    // per atom: the stuck point (3), X_f - X_i initially (3)
+  class FixGSPHReference *ref = nullptr;
+  std::vector<double> Nf, fpen;    // shape values at X_f; penalty forces, local and ghost
+  bool started = false;            // the first setup holds the particles on the plane whole
 
   bool on_wall(int) const;
   double offset(int) const;
+  double face_offset(int) const;
+  void capture_on_field(int);
+  void field_point(int, double *d) const;
+  void field_penalties();
+  int pack_values(int, double *) const;
+  int unpack_values(int, const double *);
 };
 
 }    // namespace LAMMPS_NS
