@@ -296,6 +296,12 @@ void FixGSPHWall::post_integrate()
       continue;
     }
     const double off = offset(i);
+    // held particles are placed before the force evaluation (with the last one's F), so the
+    // forces belong to the positions the step ends with and a restart continues exactly
+    if (stick && captured[i] == 1.0) {
+      x[i][dir] = pos + side * off;
+      continue;
+    }
     if (side * (x[i][dir] - pos) <= off) {
       const double vold[3] = {v[i][0], v[i][1], v[i][2]};
       x[i][dir] = pos + side * off;
@@ -333,7 +339,8 @@ void FixGSPHWall::post_force(int)
     const double off = offset(i);
     if (stick) {
       // arrive field: only the first setup holds particles whole (the end rows)
-      if (captured[i] == 0.0 && side * (x[i][dir] - pos) <= off && (kfield == 0.0 || !started))
+      const bool fresh = captured[i] == 0.0;
+      if (fresh && side * (x[i][dir] - pos) <= off && (kfield == 0.0 || !started))
         captured[i] = 1.0;
       if (captured[i] == 0.0 || captured[i] == 3.0) continue;
       for (int k = 0; k < 3; k++) {
@@ -341,7 +348,8 @@ void FixGSPHWall::post_force(int)
         f[i][k] = 0.0;
         v[i][k] = (k == dir) ? vel : 0.0;
       }
-      x[i][dir] = pos + side * off;
+      // only a particle caught here is placed now; the others were before the forces
+      if (fresh) x[i][dir] = pos + side * off;
     } else {
       if (side * (x[i][dir] - pos) > off) continue;
       // unilateral: hold only while pushed against the wall

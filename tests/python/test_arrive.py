@@ -10,7 +10,7 @@ import pytest
 
 from conftest import ROOT, run_lmp
 from test_billet import run_billet
-from test_mpi import read_dump
+from test_mpi import billet_restart_scripts, read_dump
 
 sys.path.insert(0, str(ROOT / "python"))
 from gsph import billet  # noqa: E402
@@ -31,7 +31,7 @@ def test_arrive_field_two_ranks_and_restart(tmp_path):
     """Coarse billet, 3000 steps (strain 0.51; 16 particles held on the field): 2 ranks, the
     cut placed through the left side (balance x 0.27, so the field holds particles whose
     partners are ghosts), within 1e-9 L of serial; a restart at step 1550 continues within
-    1e-10 L (the billet without arrive field: 6e-13, measured)."""
+    1e-11 L (measured 7e-13; test_mpi.test_billet_restart_continues without it)."""
     d = {k: tmp_path / k for k in ("np1", "np2", "split")}
     for p in d.values():
         p.mkdir()
@@ -47,19 +47,15 @@ def test_arrive_field_two_ranks_and_restart(tmp_path):
     assert out[1] == out[2] and out[1][0] >= 8
     assert a.shape == b.shape == (420, 6)
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9 * billet.L
-    # restart: the second half from the restart file (the commands it does not keep)
+    # restart: the second half from the restart file
     sp = d["split"]
-    (sp / "in.first").write_text(script.replace("run 10000000", "run 1550\nwrite_restart mid.r"))
+    first, second = billet_restart_scripts(script, 1550, 3000, TAIL)
+    (sp / "in.first").write_text(first)
     run_lmp(sp / "in.first", sp)
-    keep = [("read_restart mid.r" if ln.startswith("read_data") else ln)
-            for ln in script.splitlines()
-            if ln.split()[:1] not in (["units"], ["dimension"], ["boundary"], ["atom_style"],
-                                      ["atom_modify"])]
-    (sp / "in.second").write_text("\n".join(keep).replace("run 10000000", "run 1450") + "\n"
-                                  + TAIL)
+    (sp / "in.second").write_text(second)
     assert held(run_lmp(sp / "in.second", sp)) == out[1]
     c = read_dump(sp / "final.dump")
-    assert np.abs(a[:, 1:3] - c[:, 1:3]).max() <= 1e-10 * billet.L
+    assert np.abs(a[:, 1:3] - c[:, 1:3]).max() <= 1e-11 * billet.L
 
 
 def test_arrive_field_brings_the_rolled_side_nearer_the_fe(tmp_path):

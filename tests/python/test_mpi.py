@@ -178,3 +178,47 @@ def test_billet_two_ranks_match_serial(tmp_path, spacing, steps, kw):
     assert a[:, 1].min() < -0.05
     if spacing:
         assert read_table(tmp_path / "np2" / "table.txt")["cells"][-1] > 0.94
+
+
+def billet_restart_scripts(script, stop, total, tail):
+    """The billet script (as billet.write writes it) split at step `stop` of `total`: the
+    first part ends with write_restart mid.r, the second reads it (without the commands a
+    restart keeps) and runs on; both end with `tail` after their run"""
+    first = script.replace("run 10000000", f"run {stop}\nwrite_restart mid.r")
+    keep = [("read_restart mid.r" if ln.startswith("read_data") else ln)
+            for ln in script.splitlines()
+            if ln.split()[:1] not in (["units"], ["dimension"], ["boundary"], ["atom_style"],
+                                      ["atom_modify"])]
+    second = "\n".join(keep).replace("run 10000000", f"run {total - stop}") + "\n" + tail
+    return first, second
+
+
+@pytest.mark.parametrize("kw", [{}, REMAP])
+def test_billet_restart_continues(tmp_path, kw):
+    """The sticking billet (coarse) restarted at step 1550 of 3000 (strain 0.51) continues
+    like the uninterrupted run: within 1e-11 L (measured 8e-13 / 6e-13; 0 after a run 0, 1e-15
+    after 10 steps, the rest round-off grown over 1450 steps). The held rows are placed before
+    the force evaluation: when the walls moved them after it (hold face, by an offset from this
+    step's F), the restart's setup forces belonged to other positions and the run continued
+    1.3e-5 away."""
+    import sys
+    from conftest import ROOT
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph import billet
+    tail = "write_dump all custom final.dump id x y z vx vy modify sort id format float %.17g\n"
+    full, split = tmp_path / "full", tmp_path / "split"
+    for d in (full, split):
+        d.mkdir()
+        billet.write(d, resolution="coarse", **kw)
+    script = (full / "in.billet").read_text()
+    (full / "in.run").write_text(script.replace("run 10000000", "run 3000") + tail)
+    run_lmp(full / "in.run", full)
+    first, second = billet_restart_scripts(script, 1550, 3000, tail)
+    (split / "in.first").write_text(first)
+    (split / "in.second").write_text(second)
+    run_lmp(split / "in.first", split)
+    run_lmp(split / "in.second", split)
+    a, b = read_dump(full / "final.dump"), read_dump(split / "final.dump")
+    assert a.shape == b.shape == (420, 6)
+    assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-11 * billet.L
+    assert a[:, 1].min() < -0.5    # the sides bulged
