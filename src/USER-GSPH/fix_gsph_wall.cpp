@@ -333,7 +333,7 @@ void FixGSPHWall::post_force(int)
   }
   // first the penalties of the particles held on the field, whose partners may be held
   // whole (their forces then go to the wall below)
-  if (kfield > 0.0 && started) field_penalties();
+  if (kfield > 0.0) field_penalties();
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double off = offset(i);
