@@ -10,8 +10,8 @@ contact (examples/billet/fe_reference.json, fe_fields.npz):
   force:     mean wall reaction over strains 0.3-0.5 against the finite elements' platen force.
 
     .venv/bin/python tools/billet_accuracy_cost.py [--out results/billet-cost] [--quick]
-                                                   [--reuse]      (about 8 min; quick: coarse
-                                                                   and medium, 1 min)
+                                                   [--reuse]      (about 12 min; quick:
+                                                                   coarse and medium, 1.5 min)
 
 Writes OUT/table.md and prints it; --reuse re-reports the runs already in OUT. Timings come
 from one run each on a shared machine: expect +-10-20 %.
@@ -28,12 +28,20 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from gsph.billet import L, force_ratio  # noqa: E402
 
-METHODS = [  # (label, CLI arguments)
-    ("GSPH updated+SCNI (default)", ["--variant", "updated"]),
-    ("GSPH updated+SCNI, linear stabilizer", ["--variant", "updated", "--stabilizer", "linear"]),
-    ("GSPH total Lagrangian", ["--variant", "total"]),
-    ("MACHDYN smd/tlsph", ["--variant", "tlsph"]),
-    ("MACHDYN smd/ulsph", ["--variant", "ulsph"]),
+# the best sticking options so far: blended resets, platens through the end rows' centres,
+# volume weights, resets that keep the material points
+BEST = ["--blend", "50", "--wall-hold", "centre", "--weight", "volume", "--remap", "field"]
+METHODS = [  # (label, run folder prefix, CLI arguments)
+    ("GSPH updated+SCNI (default)", "updated", ["--variant", "updated"]),
+    ("GSPH updated+SCNI, linear stabilizer", "updated-linear",
+     ["--variant", "updated", "--stabilizer", "linear"]),
+    ("GSPH updated+SCNI, best options", "best", ["--variant", "updated", *BEST]),
+    ("GSPH best options, metric kernels, pulled-back cells, arrivals on the field", "best-mpa",
+     ["--variant", "updated", *BEST, "--kernels", "metric", "--cells", "pullback",
+      "--arrive", "field"]),
+    ("GSPH total Lagrangian", "total", ["--variant", "total"]),
+    ("MACHDYN smd/tlsph", "tlsph", ["--variant", "tlsph"]),
+    ("MACHDYN smd/ulsph", "ulsph", ["--variant", "ulsph"]),
 ]
 RESOLUTIONS = ("coarse", "medium", "fine")
 STRAIN_END = 0.5
@@ -78,8 +86,8 @@ def main():
              "positions at 0.3, % of L | at 0.5 | wall reaction 0.3-0.5, % | reached 0.5 |",
              "|" + "---|" * 10]
     for res in RESOLUTIONS[:2] if a.quick else RESOLUTIONS:
-        for label, args in METHODS:
-            d = out / f"{args[1]}{'-linear' if 'linear' in args else ''}-{res}"
+        for label, name, args in METHODS:
+            d = out / f"{name}-{res}"
             if not a.reuse:
                 run(d, args, res)
             if (d / "summary.json").exists():
