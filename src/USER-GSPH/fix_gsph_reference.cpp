@@ -20,6 +20,7 @@
 #include "pair_gsph.h"
 #include "update.h"
 
+#include "gsph_args.h"
 #include "gsph_build.h"
 #include "gsph_mls.h"
 #include "gsph_partners.h"
@@ -30,7 +31,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <initializer_list>
 #include <type_traits>
 #include <vector>
 
@@ -40,23 +40,6 @@ using namespace FixConst;
 static constexpr int NF = 9;
 
 static constexpr double ORIGIN[3] = {0.0, 0.0, 0.0};
-
-// the position of a keyword's value among its choices (the order of the fix's enums), or an
-// error that lists them
-static int choice(Error *error, int iarg, const std::string &kw, const char *val,
-                  std::initializer_list<const char *> choices)
-{
-  std::string list;
-  int k = 0, n = static_cast<int>(choices.size());
-  for (const char *c : choices) {
-    if (strcmp(val, c) == 0) return k;
-    list += (k == 0) ? "" : (k + 1 == n) ? " or " : ", ";
-    list += c;
-    k++;
-  }
-  error->all(FLERR, iarg, "Fix gsph/reference: unknown {} {}: use {}", kw, val, list);
-  return -1;
-}
 
 /* ---------------------------------------------------------------------- */
 
@@ -78,9 +61,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix gsph/reference " + kw, error);
     const char *val = arg[iarg + 1];
     if (kw == "kernel") {
-      kernel_style = choice(error, iarg + 1, kw, val, {"updated", "total", "eulerian"});
+      kernel_style = GSPH::choice(error, "Fix gsph/reference", iarg + 1, kw, val,
+                                  {"updated", "total", "eulerian"});
     } else if (kw == "integration") {
-      integration = choice(error, iarg + 1, kw, val, {"scni", "nodal"});
+      integration = GSPH::choice(error, "Fix gsph/reference", iarg + 1, kw, val, {"scni", "nodal"});
     } else if (kw == "every") {
       every = utils::inumeric(FLERR, val, false, lmp);
       if (every < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: every must be >= 0");
@@ -91,7 +75,8 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       listfactor = utils::numeric(FLERR, val, false, lmp);
       if (listfactor <= 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: search must be > 1");
     } else if (kw == "support") {
-      grow_support = choice(error, iarg + 1, kw, val, {"fixed", "grow", "metric"});
+      grow_support =
+          GSPH::choice(error, "Fix gsph/reference", iarg + 1, kw, val, {"fixed", "grow", "metric"});
     } else if (kw == "cap") {
       support_cap = utils::numeric(FLERR, val, false, lmp);
       if (support_cap < 1.0) error->all(FLERR, iarg + 1, "Fix gsph/reference: cap must be >= 1");
@@ -114,9 +99,10 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
       blend = utils::inumeric(FLERR, val, false, lmp);
       if (blend < 0) error->all(FLERR, iarg + 1, "Fix gsph/reference: blend must be >= 0");
     } else if (kw == "cells") {
-      cell_pullback = choice(error, iarg + 1, kw, val, {"current", "pullback"});
+      cell_pullback =
+          GSPH::choice(error, "Fix gsph/reference", iarg + 1, kw, val, {"current", "pullback"});
     } else if (kw == "remap") {
-      remap = choice(error, iarg + 1, kw, val, {"none", "field"});
+      remap = GSPH::choice(error, "Fix gsph/reference", iarg + 1, kw, val, {"none", "field"});
     } else if (kw == "rcond") {
       rcond_min = utils::numeric(FLERR, val, false, lmp);
       if (rcond_min <= 0.0 || rcond_min >= 1.0)
@@ -430,13 +416,21 @@ void FixGSPHReference::remap_positions()
     if (held) continue;
     // keep the parameter where the old fit is singular
     if (!field_shape(i, ORIGIN, N)) continue;
-    double xh[3] = {0.0, 0.0, 0.0};
-    for (int k = 0; k < npartner[i]; k++) {
-      const int j = pindex[i][k];
-      for (int a = 0; a < 3; a++) xh[a] += N[k] * (x[j][a] - x[i][a]);
-    }
-    for (int a = 0; a < 3; a++) buf_xr[3 * i + a] = x[i][a] + xh[a];
+    field_value(i, N, &buf_xr[3 * i]);
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGSPHReference::field_value(int i, const std::vector<double> &N, double xh[3]) const
+{
+  double **x = atom->x;
+  double d[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < npartner[i]; k++) {
+    const int j = pindex[i][k];
+    for (int a = 0; a < 3; a++) d[a] += N[k] * (x[j][a] - x[i][a]);
+  }
+  for (int a = 0; a < 3; a++) xh[a] = x[i][a] + d[a];
 }
 
 /* ---------------------------------------------------------------------- */

@@ -66,6 +66,8 @@ class FixGSPHReference : public Fix {
   // x0_i + d: the field there is sum_k N[k] x_j; false where the fit is singular. Support
   // metric needs the ghosts' F_acc current (forward comm) first.
   bool field_shape(int i, const double d[3], std::vector<double> &N);
+  // the field there, x_i + sum_k N[k] (x_j - x_i)
+  void field_value(int i, const std::vector<double> &N, double xh[3]) const;
   int partners_of(int i) const { return npartner[i]; }
   const int *pindex_of(int i) const { return pindex[i]; }
   const double *facc_of(int i) const { return facc[i]; }

@@ -14,6 +14,7 @@
 #include "modify.h"
 #include "update.h"
 
+#include "gsph_args.h"
 #include "gsph_tensor.h"
 
 #include <cmath>
@@ -24,7 +25,8 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 /* ----------------------------------------------------------------------
-   fix ID group gsph/wall x|y|z lo|hi position [vel V] [slip|stick]
+   fix ID group gsph/wall x|y|z lo|hi position [vel V] [slip|stick] [hold face|centre]
+       [arrive field K]
 ------------------------------------------------------------------------- */
 
 FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
@@ -34,20 +36,8 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
   if (narg < 6) utils::missing_cmd_args(FLERR, "fix gsph/wall", error);
   if (!atom->smd_data_9_flag || !atom->rho_flag)
     error->all(FLERR, "Fix gsph/wall requires atom_style gsph");
-  if (strcmp(arg[3], "x") == 0)
-    dir = 0;
-  else if (strcmp(arg[3], "y") == 0)
-    dir = 1;
-  else if (strcmp(arg[3], "z") == 0)
-    dir = 2;
-  else
-    error->all(FLERR, 3, "Fix gsph/wall: direction must be x, y or z, not {}", arg[3]);
-  if (strcmp(arg[4], "lo") == 0)
-    side = 1;
-  else if (strcmp(arg[4], "hi") == 0)
-    side = -1;
-  else
-    error->all(FLERR, 4, "Fix gsph/wall: side must be lo or hi, not {}", arg[4]);
+  dir = GSPH::choice(error, "Fix gsph/wall", 3, "direction", arg[3], {"x", "y", "z"});
+  side = GSPH::choice(error, "Fix gsph/wall", 4, "side", arg[4], {"lo", "hi"}) == 0 ? 1 : -1;
   pos = utils::numeric(FLERR, arg[5], false, lmp);
   int iarg = 6;
   while (iarg < narg) {
@@ -60,18 +50,12 @@ FixGSPHWall::FixGSPHWall(LAMMPS *lmp, int narg, char **arg) :
       iarg++;
     } else if (strcmp(arg[iarg], "hold") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix gsph/wall hold", error);
-      if (strcmp(arg[iarg + 1], "centre") == 0)
-        hold_centre = true;
-      else if (strcmp(arg[iarg + 1], "face") == 0)
-        hold_centre = false;
-      else
-        error->all(FLERR, iarg + 1, "Fix gsph/wall: hold must be centre or face, not {}",
-                   arg[iarg + 1]);
+      hold_centre = GSPH::choice(error, "Fix gsph/wall", iarg + 1, "hold", arg[iarg + 1],
+                                 {"face", "centre"}) == 1;
       iarg += 2;
     } else if (strcmp(arg[iarg], "arrive") == 0) {
       if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "fix gsph/wall arrive", error);
-      if (strcmp(arg[iarg + 1], "field") != 0)
-        error->all(FLERR, iarg + 1, "Fix gsph/wall: arrive must be field, not {}", arg[iarg + 1]);
+      GSPH::choice(error, "Fix gsph/wall", iarg + 1, "arrive", arg[iarg + 1], {"field"});
       kfield = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
       if (!(kfield > 0.0))
         error->all(FLERR, iarg + 2, "Fix gsph/wall: arrive field stiffness must be > 0");
@@ -221,7 +205,7 @@ void FixGSPHWall::capture_on_field(int i)
 
 void FixGSPHWall::field_penalties()
 {
-  double **x = atom->x, **f = atom->f;
+  double **f = atom->f;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   // the partners' kernel metrics are only current on ghosts right after a build
@@ -229,15 +213,14 @@ void FixGSPHWall::field_penalties()
   fpen.assign(3 * static_cast<size_t>(nall), 0.0);
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit) || captured[i] != 3.0) continue;
-    double d[3], r[3] = {0.0, 0.0, 0.0};
+    double d[3], r[3];
     field_point(i, d);
     if (!ref->field_shape(i, d, Nf))
       error->one(FLERR, "Fix gsph/wall arrive field: singular MLS fit at the face of atom {}",
                  atom->tag[i]);
+    ref->field_value(i, Nf, r);
     const int np = ref->partners_of(i);
     const int *idx = ref->pindex_of(i);
-    for (int k = 0; k < np; k++)
-      for (int a = 0; a < 3; a++) r[a] += Nf[k] * x[idx[k]][a];
     double *h = fieldhold[i];
     if (std::isnan(h[0]))    // just caught: it sticks where the field has it, on the plane
       for (int a = 0; a < 3; a++) h[a] = r[a];
