@@ -542,6 +542,34 @@ def fe_position_error(run_dir, spacing, particles, fields_path=FE_FIELDS, speed=
     return _distance_rows(rows, spacing)
 
 
+def fe_free_side(fields, k, samples=4001, tol=1e-3):
+    """The part of the original side surface X = 0 that the finite elements with contact still
+    have free (off both platens) at strain fields["strains"][k]: (its initial length, its mean
+    stretch along the surface now). With sticking platens the side rolls onto them, and what
+    is left forms the billet's front; sampled at `samples` points, a point within tol x the gap
+    of a platen plane counts as on it."""
+    t = float(np.asarray(fields["strains"])[k])
+    y = np.linspace(0.0, L, samples)
+    x = fe_positions(fields, np.stack([np.zeros_like(y), y], axis=1), k)
+    gap = L * (1.0 - t)
+    top, bot = 0.5 * L + 0.5 * gap, 0.5 * L - 0.5 * gap
+    free = (top - x[:, 1] > tol * gap) & (x[:, 1] - bot > tol * gap)
+    seg = free[1:] & free[:-1]    # sample intervals with both ends free
+    length0 = float(np.diff(y)[seg].sum())
+    length = float(np.hypot(*np.diff(x, axis=0).T)[seg].sum())
+    return length0, (length / length0 if length0 > 0.0 else float("nan"))
+
+
+def fe_field_difference(fields_a, fields_b, n, k_a, k_b):
+    """Distance between where two finite-element solutions put the n x (n + 1) material points
+    of the structured sticking billet (n across), in its spacings: (mean, max, X of the max)."""
+    pts, _, _ = particles(n)
+    X = pts[:, :2]
+    d = np.hypot(*(fe_positions(fields_a, X, k_a) - fe_positions(fields_b, X, k_b)).T) / (L / n)
+    i = int(np.argmax(d))
+    return float(d.mean()), float(d.max()), X[i]
+
+
 def force_ratio(force_strain, ref, lo, hi):
     """Mean over lo <= strain <= hi of the rows' force ([strain, force], e.g. the summary's
     force_strain) divided by the reference force (rows [strain, force], interpolated) at the

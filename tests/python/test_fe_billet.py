@@ -129,3 +129,26 @@ def test_fe_clumping_is_one_for_a_homogeneous_field(tmp_path):
     assert [r[0] for r in rows] == [0.4, 0.5]
     for r in rows:
         assert r[1] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_fe_free_side_of_a_homogeneous_field_and_of_the_contact_solution():
+    """gsph.billet.fe_free_side: under the homogeneous compression u = ((a - 1) x, (l - 1) y),
+    l = 1 - strain, the whole side stays free (its ends on the platens) and is stretched by l
+    along itself. The finite elements with contact (examples/billet/fe_fields.npz) roll it onto
+    the platens: what is free shrinks at every field strain, to under 5 % of the side at 0.85,
+    and is stretched more than 5x along the front there (tools/fe_billet_front.py)."""
+    import numpy as np
+    from gsph.billet import FE_FIELDS, L, fe_free_side
+    n, t = 4, 0.3
+    a, l_ = 1.0 / (1.0 - t), 1.0 - t
+    basis = fe_billet._model(n)["basis"]
+    u = np.zeros(basis.N)
+    u[0::2] = (a - 1.0) * basis.doflocs[0, 0::2]
+    u[1::2] = (l_ - 1.0) * basis.doflocs[1, 1::2]
+    length0, stretch = fe_free_side({"n": n, "half": 0.5 * L, "u": [u], "strains": [t]}, 0)
+    assert length0 > 0.99 * L
+    assert stretch == pytest.approx(l_, rel=1e-9)
+    f = np.load(FE_FIELDS)
+    free = [fe_free_side(f, k) for k in range(len(f["strains"]))]
+    assert all(b[0] < a_[0] for a_, b in zip(free, free[1:]))
+    assert free[-1][0] < 0.05 * L and free[-1][1] > 5.0
