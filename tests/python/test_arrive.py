@@ -75,3 +75,19 @@ def test_arrive_field_brings_the_rolled_side_nearer_the_fe(tmp_path):
     assert dist["field"][1] < 0.6 * dist["centre"][1]
     text = (tmp_path / "field" / "in.billet").read_text()
     assert "stick hold centre arrive field 100" in text
+
+
+@pytest.mark.parametrize("arrangement", ["structured", "unstructured"])
+def test_best_set_carries_the_coarsest_billet_past_0_9(tmp_path, arrangement):
+    """With the most accurate option set (BEST with kernels that follow F and pulled-back cells)
+    the billet of 10 particles across reaches the end of the run (0.92) without its indicator
+    tripping, on both arrangements; so do 12, 14 and 16 across, not 18 (unstructured) and finer
+    (tools/study_billet_across.sh). It does so while following the finite elements: mean
+    distance 0.20 / 0.38 of its spacing at 0.6 / 0.7 (structured)."""
+    s = run_billet(tmp_path / "b", "--resolution", "10", "--arrangement", arrangement,
+                   "--blend", "50", "--wall-hold", "centre", "--weight", "volume", "--remap",
+                   "field", "--kernels", "metric", "--cells", "pullback", "--arrive", "field")
+    assert s["stable"] and s["unstable_at"] is None
+    assert s["max_stable_strain"] > 0.9
+    fe = {round(r[0], 2): r[1] for r in s["fe_position_error"]}
+    assert fe[0.6] < 0.3 and fe[0.7] < 0.6, fe

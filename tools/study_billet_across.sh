@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Sticking billet at 10 ... 40 particles across, the defaults and the most accurate option set
+# (--blend 50 --wall-hold centre --weight volume --remap field --kernels metric --cells
+# pullback --arrive field): the strain at which the indicator trips (none: it reached the end,
+# 0.92) and the mean distance from the finite elements with contact at 0.6 / 0.7 / 0.8 (% of
+# L). Two runs at a time, about 6 min on 2 cores.
+# Usage: tools/study_billet_across.sh [OUTDIR]   (default results/billet-across)
+source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
+study_init "${1:-}" results/billet-across
+BEST=(--blend 50 --wall-hold centre --weight volume --remap field --kernels metric --cells pullback
+  --arrive field)
+ACROSS=(10 12 14 16 18 20 24 28 32 40)
+for n in "${ACROSS[@]}"; do
+  for arr in structured unstructured; do
+    run "default-$arr-$n" --resolution "$n" --arrangement $arr &
+    run "best-$arr-$n" --resolution "$n" --arrangement $arr "${BEST[@]}"
+    wait
+  done
+done
+"$PY" - "$OUT" "${ACROSS[@]}" <<'PYEOF' | tee "$OUT/table.md"
+import json, sys
+from pathlib import Path
+out, across = Path(sys.argv[1]), sys.argv[2:]
+L = 2.54
+
+
+def cell(name):
+    s = json.loads((out / name / "summary.json").read_text())
+    trip = s["unstable_at"]
+    t = "none" if trip is None else f"{trip:.3f}"
+    if s.get("unstable_reason") and "inverted" in s["unstable_reason"]:
+        t += " (inv.)"
+    fe = {round(r[0], 2): r[1] * s["spacing"] / L * 100 for r in s.get("fe_position_error") or []}
+    return t, " / ".join(f"{fe[e]:.2f}" if e in fe else "-" for e in (0.6, 0.7, 0.8))
+
+
+print("| across | default: trip s / u | best set: trip s / u | best set: distance from FE at "
+      "0.6 / 0.7 / 0.8, % of L (s) |")
+print("|---|---|---|---|")
+for n in across:
+    ds, du = cell(f"default-structured-{n}"), cell(f"default-unstructured-{n}")
+    bs, bu = cell(f"best-structured-{n}"), cell(f"best-unstructured-{n}")
+    print(f"| {n} | {ds[0]} / {du[0]} | {bs[0]} / {bu[0]} | {bs[1]} |")
+PYEOF
