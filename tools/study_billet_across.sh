@@ -3,7 +3,8 @@
 # (--blend 50 --wall-hold centre --weight volume --remap field --kernels metric --cells
 # pullback --arrive field): the strain at which the indicator trips (none: it reached the end,
 # 0.92) and the mean distance from the finite elements with contact at 0.6 / 0.7 / 0.8 (% of
-# L). Two runs at a time, about 6 min on 2 cores.
+# L); examples/billet/billet_configurations_best.png. Two runs at a time, about 6 min on 2
+# cores.
 # Usage: tools/study_billet_across.sh [OUTDIR]   (default results/billet-across)
 source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
 study_init "${1:-}" results/billet-across
@@ -42,3 +43,7 @@ for n in across:
     bs, bu = cell(f"best-structured-{n}"), cell(f"best-unstructured-{n}")
     print(f"| {n} | {ds[0]} / {du[0]} | {bs[0]} / {bu[0]} | {bs[1]} |")
 PYEOF
+# deformed configurations at 0.25 / 0.5 / 0.9: 16 across (passes) and 40 across (trips)
+"$PY" -m gsph.plots billet-config "$OUT"/best-structured-16 "$OUT"/best-unstructured-16 \
+  "$OUT"/best-structured-40 "$OUT"/best-unstructured-40 \
+  --out "$ROOT/examples/billet/billet_configurations_best.png" 2> /dev/null
