@@ -197,7 +197,8 @@ def billet_restart_scripts(script, stop, total, tail):
 def test_billet_restart_continues(tmp_path, kw):
     """The sticking billet (coarse) restarted at step 1550 of 3000 (strain 0.51) continues
     like the uninterrupted run: within 1e-11 L (measured 8e-13 / 6e-13; 0 after a run 0, 1e-15
-    after 10 steps, the rest round-off grown over 1450 steps). The held rows are placed before
+    after 10 steps, from LAMMPS's atom sort at the restarted run's setup; the rest round-off
+    grown over 1450 steps). The held rows are placed before
     the force evaluation: when the walls moved them after it (hold face, by an offset from this
     step's F), the restart's setup forces belonged to other positions and the run continued
     1.3e-5 away."""
@@ -222,3 +223,35 @@ def test_billet_restart_continues(tmp_path, kw):
     assert a.shape == b.shape == (420, 6)
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-11 * billet.L
     assert a[:, 1].min() < -0.5    # the sides bulged
+
+
+def test_billet_restart_is_bitwise_between_resets_without_atom_sorting(tmp_path):
+    """With LAMMPS's atom sorting off (it re-sorts at every run's setup, so a restarted run sums
+    in another order: 1 ulp in the first forces), the sticking billet with the most state
+    (blended resets within their fade, remap, arrivals held on the field) restarted at step
+    1520 matches the uninterrupted run bit for bit 10 steps later: the restart carries every
+    state an ordinary step reads. (Across a reset it does not: the new reference sums its
+    candidates in the order of neighbour lists built at other steps, 4e-16 L.)"""
+    import sys
+    from conftest import ROOT
+    sys.path.insert(0, str(ROOT / "python"))
+    from gsph import billet
+    tail = "write_dump all custom final.dump id x y z vx vy modify sort id format float %.17g\n"
+    full, split = tmp_path / "full", tmp_path / "split"
+    for d in (full, split):
+        d.mkdir()
+        billet.write(d, resolution="coarse", **REMAP, arrive="field")
+    nosort = "atom_modify map array sort 0 0.0"
+    script = (full / "in.billet").read_text().replace("atom_modify map array", nosort)
+    assert nosort in script
+    (full / "in.run").write_text(script.replace("run 10000000", "run 1530") + tail)
+    run_lmp(full / "in.run", full)
+    first, second = billet_restart_scripts(script, 1520, 1530, tail)
+    second = second.replace("read_restart mid.r", "read_restart mid.r\natom_modify sort 0 0.0")
+    (split / "in.first").write_text(first)
+    (split / "in.second").write_text(second)
+    run_lmp(split / "in.first", split)
+    run_lmp(split / "in.second", split)
+    a, b = read_dump(full / "final.dump"), read_dump(split / "final.dump")
+    assert a.shape == b.shape == (420, 6)
+    assert np.array_equal(a, b)
