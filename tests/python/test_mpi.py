@@ -193,6 +193,22 @@ def billet_restart_scripts(script, stop, total, tail):
     return first, second
 
 
+def restarted_against_full(script, full, split, stop, total, tail, after_read=""):
+    """The billet script run to step `total` in `full`, and in `split` to `stop`, written to a
+    restart file and continued from it (`after_read`: commands right after read_restart);
+    their final.dump arrays (`tail` writes them)"""
+    (full / "in.run").write_text(script.replace("run 10000000", f"run {total}") + tail)
+    run_lmp(full / "in.run", full)
+    first, second = billet_restart_scripts(script, stop, total, tail)
+    if after_read:
+        second = second.replace("read_restart mid.r", "read_restart mid.r\n" + after_read)
+    (split / "in.first").write_text(first)
+    (split / "in.second").write_text(second)
+    run_lmp(split / "in.first", split)
+    run_lmp(split / "in.second", split)
+    return read_dump(full / "final.dump"), read_dump(split / "final.dump")
+
+
 @pytest.mark.parametrize("kw", [{}, REMAP])
 def test_billet_restart_continues(tmp_path, kw):
     """The sticking billet (coarse) restarted at step 1550 of 3000 (strain 0.51) continues
@@ -212,14 +228,7 @@ def test_billet_restart_continues(tmp_path, kw):
         d.mkdir()
         billet.write(d, resolution="coarse", **kw)
     script = (full / "in.billet").read_text()
-    (full / "in.run").write_text(script.replace("run 10000000", "run 3000") + tail)
-    run_lmp(full / "in.run", full)
-    first, second = billet_restart_scripts(script, 1550, 3000, tail)
-    (split / "in.first").write_text(first)
-    (split / "in.second").write_text(second)
-    run_lmp(split / "in.first", split)
-    run_lmp(split / "in.second", split)
-    a, b = read_dump(full / "final.dump"), read_dump(split / "final.dump")
+    a, b = restarted_against_full(script, full, split, 1550, 3000, tail)
     assert a.shape == b.shape == (420, 6)
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-11 * billet.L
     assert a[:, 1].min() < -0.5    # the sides bulged
@@ -244,14 +253,7 @@ def test_billet_restart_is_bitwise_between_resets_without_atom_sorting(tmp_path)
     nosort = "atom_modify map array sort 0 0.0"
     script = (full / "in.billet").read_text().replace("atom_modify map array", nosort)
     assert nosort in script
-    (full / "in.run").write_text(script.replace("run 10000000", "run 1530") + tail)
-    run_lmp(full / "in.run", full)
-    first, second = billet_restart_scripts(script, 1520, 1530, tail)
-    second = second.replace("read_restart mid.r", "read_restart mid.r\natom_modify sort 0 0.0")
-    (split / "in.first").write_text(first)
-    (split / "in.second").write_text(second)
-    run_lmp(split / "in.first", split)
-    run_lmp(split / "in.second", split)
-    a, b = read_dump(full / "final.dump"), read_dump(split / "final.dump")
+    a, b = restarted_against_full(script, full, split, 1520, 1530, tail,
+                                  after_read="atom_modify sort 0 0.0")
     assert a.shape == b.shape == (420, 6)
     assert np.array_equal(a, b)
