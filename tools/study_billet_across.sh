@@ -3,8 +3,8 @@
 # (--blend 50 --wall-hold centre --weight volume --remap field --kernels metric --cells
 # pullback --arrive field): the strain at which the indicator trips (none: it reached the end,
 # 0.92) and the mean distance from the finite elements with contact at 0.6 / 0.7 / 0.8 (% of
-# L); examples/billet/billet_configurations_best.png. Two runs at a time, about 6 min on 2
-# cores.
+# L); smd/tlsph and smd/ulsph at 10 ... 16 across; examples/billet/billet_configurations_best.png.
+# Two runs at a time, about 8 min on 2 cores.
 # Usage: tools/study_billet_across.sh [OUTDIR]   (default results/billet-across)
 source "$(dirname "${BASH_SOURCE[0]}")/study_common.sh"
 study_init "${1:-}" results/billet-across
@@ -15,6 +15,15 @@ for n in "${ACROSS[@]}"; do
   for arr in structured unstructured; do
     run "default-$arr-$n" --resolution "$n" --arrangement $arr &
     run "best-$arr-$n" --resolution "$n" --arrangement $arr "${BEST[@]}"
+    wait
+  done
+done
+# MACHDYN on the billets that GSPH carries to the end
+PEERS=(10 12 14 16)
+for n in "${PEERS[@]}"; do
+  for arr in structured unstructured; do
+    run "tlsph-$arr-$n" --resolution "$n" --arrangement $arr --variant tlsph &
+    run "ulsph-$arr-$n" --resolution "$n" --arrangement $arr --variant ulsph
     wait
   done
 done
@@ -29,8 +38,8 @@ def cell(name):
     s = json.loads((out / name / "summary.json").read_text())
     trip = s["unstable_at"]
     t = "none" if trip is None else f"{trip:.3f}"
-    if s.get("unstable_reason") and "inverted" in s["unstable_reason"]:
-        t += " (inv.)"
+    why = s.get("unstable_reason") or ""
+    t += " (inv.)" if "inverted" in why else " (lost atoms)" if "Lost atoms" in why else ""
     fe = {round(r[0], 2): r[1] * s["spacing"] / L * 100 for r in s.get("fe_position_error") or []}
     return t, " / ".join(f"{fe[e]:.2f}" if e in fe else "-" for e in (0.6, 0.7, 0.8))
 
@@ -42,6 +51,14 @@ for n in across:
     ds, du = cell(f"default-structured-{n}"), cell(f"default-unstructured-{n}")
     bs, bu = cell(f"best-structured-{n}"), cell(f"best-unstructured-{n}")
     print(f"| {n} | {ds[0]} / {du[0]} | {bs[0]} / {bu[0]} | {bs[1]} |")
+print()
+print("| across | smd/tlsph: trip s / u | smd/ulsph: trip s / u |")
+print("|---|---|---|")
+for n in across:
+    if not (out / f"tlsph-structured-{n}" / "summary.json").exists():
+        continue
+    t = [cell(f"{v}-{a}-{n}")[0] for v in ("tlsph", "ulsph") for a in ("structured", "unstructured")]
+    print(f"| {n} | {t[0]} / {t[1]} | {t[2]} / {t[3]} |")
 PYEOF
 # deformed configurations at 0.25 / 0.5 / 0.9: 16 across (passes) and 40 across (trips)
 "$PY" -m gsph.plots billet-config "$OUT"/best-structured-16 "$OUT"/best-unstructured-16 \
