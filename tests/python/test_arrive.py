@@ -83,7 +83,9 @@ def test_best_set_carries_the_coarsest_billet_past_0_9(tmp_path, arrangement):
     the billet of 10 particles across reaches the end of the run (0.92) without its indicator
     tripping, on both arrangements; so do 12, 14 and 16 across, not 18 (unstructured) and finer
     (tools/study_billet_across.sh). It does so while following the finite elements: mean
-    distance 0.20 / 0.38 of its spacing at 0.6 / 0.7 (structured)."""
+    distance 0.20 / 0.38 of its spacing at 0.6 / 0.7 (structured). Narrowly: the structured
+    billet's least ratio over the run is 0.554 (at 0.897; threshold 0.5), the unstructured
+    one's 0.94."""
     s = run_billet(tmp_path / "b", "--resolution", "10", "--arrangement", arrangement,
                    "--blend", "50", "--wall-hold", "centre", "--weight", "volume", "--remap",
                    "field", "--kernels", "metric", "--cells", "pullback", "--arrive", "field")
