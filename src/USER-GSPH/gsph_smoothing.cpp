@@ -117,9 +117,12 @@ namespace {
   bool cut_plane(voro::voronoicell_neighbor &vc, const double d[3], double d2, int id, double eps)
   {
     const int p0 = vc.p;
+    int top;
+    // a plane clearly beyond every vertex cuts nothing: no walk through voro++'s tables (on a
+    // lattice, most of the near planes only touch the cell's edges and corners)
+    if (highest_vertex(vc, d, d2, top) < -eps) return true;
     if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
     if (vc.p != p0) return true;
-    int top;
     if (highest_vertex(vc, d, d2, top) <= eps) return true;
     vc.up = top;
     if (!vc.nplane(d[0], d[1], d[2], d2, id)) return false;
@@ -172,6 +175,103 @@ namespace {
     }
   }
 
+  inline double dot3(const double *a, const double *b)
+  {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
+
+  // The cell that the 2 dim nearest bisectors cut from the loose parallelepiped, set up
+  // directly: where they pair up as opposite planes (a lattice-like interior cell), they bound a
+  // hexahedron (2D: a prism between the z walls) with the cube's edge tables; it is voro++'s cube
+  // with its 8 vertices moved to the planes' triple intersections, if each vertex lies clearly
+  // inside the three planes not through it (so the hexahedron is their intersection) and inside
+  // the loose cell (AlInv: the inverse of its cube map; so the loose faces are all cut away).
+  // That spares the 2 dim cuts of a cube, the costliest of an interior cell's (3D lattice: 6 of
+  // its 8 cuts that change the cell). dn, rhs, ids: the planes dn . x <= rhs and their ids,
+  // nearest first. False (vc untouched) otherwise.
+  bool init_hexahedron(int dim, voro::voronoicell_neighbor &vc, const double (*dn)[3],
+                       const double *rhs, const int *ids, const double AlInv[9])
+  {
+    // planes per axis a and side s (0: the cube's min face, 1: max); 2D: z walls at -+1
+    double N[3][2][3], c[3][2];
+    int id[3][2];
+    bool used[6] = {false, false, false, false, false, false};
+    constexpr double OPPOSITE = -0.8;    // cosine of a pair's normals (lattice: -1)
+    for (int a = 0; a < dim; ++a) {
+      int k = 0;
+      while (used[k]) ++k;
+      used[k] = true;
+      int best = -1;
+      double cmin = OPPOSITE;
+      const double nk = std::sqrt(dot3(dn[k], dn[k]));
+      for (int l = 0; l < 2 * dim; ++l) {
+        if (used[l]) continue;
+        const double cs = dot3(dn[k], dn[l]) / (nk * std::sqrt(dot3(dn[l], dn[l])));
+        if (cs < cmin) cmin = cs, best = l;
+      }
+      if (best < 0) return false;
+      used[best] = true;
+      const int pl[2] = {best, k};
+      for (int sd = 0; sd < 2; ++sd) {
+        for (int b = 0; b < 3; ++b) N[a][sd][b] = dn[pl[sd]][b];
+        c[a][sd] = rhs[pl[sd]];
+        id[a][sd] = ids[pl[sd]];
+      }
+    }
+    if (dim == 2)
+      for (int sd = 0; sd < 2; ++sd) {
+        N[2][sd][0] = N[2][sd][1] = 0.0;
+        N[2][sd][2] = sd ? 1.0 : -1.0;
+        c[2][sd] = 1.0;
+        id[2][sd] = sd ? WALL_ZMAX : WALL_ZMIN;
+      }
+    // voro++'s orientation: the max faces' normals right-handed, as the cube's
+    double P[9];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) P[3 * a + b] = N[a][1][b];
+    if (det3(P) < 0.0) {
+      for (int b = 0; b < 3; ++b) std::swap(N[0][0][b], N[0][1][b]);
+      std::swap(c[0][0], c[0][1]);
+      std::swap(id[0][0], id[0][1]);
+    }
+    constexpr double TOL = 1.0e-6;    // (scaled frame) well above voro++'s 1e-11
+    double V[8][3];
+    for (int v = 0; v < 8; ++v) {
+      double M[9], Mi[9], r[3];
+      for (int a = 0; a < 3; ++a) {
+        const int sd = (v >> a) & 1;
+        for (int b = 0; b < 3; ++b) M[3 * a + b] = N[a][sd][b];
+        r[a] = c[a][sd];
+      }
+      const double det = det3(M);
+      if (!(std::fabs(det) >
+            1.0e-3 * std::sqrt(dot3(M, M) * dot3(M + 3, M + 3) * dot3(M + 6, M + 6))))
+        return false;
+      inv3(M, Mi);
+      for (int a = 0; a < 3; ++a)
+        V[v][a] = Mi[3 * a] * r[0] + Mi[3 * a + 1] * r[1] + Mi[3 * a + 2] * r[2];
+      for (int a = 0; a < 3; ++a) {
+        const double *n = N[a][1 - ((v >> a) & 1)];
+        if (!(dot3(n, V[v]) - c[a][1 - ((v >> a) & 1)] < -TOL * std::sqrt(dot3(n, n))))
+          return false;
+      }
+      for (int a = 0; a < dim; ++a)
+        if (!(std::fabs(dot3(AlInv + 3 * a, V[v])) < 1.0 - TOL)) return false;
+    }
+    vc.init(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+    for (int i = 0; i < vc.p; ++i) {
+      double *w = vc.pts + 3 * i;    // doubled coordinates: -+2
+      const int v = (w[0] > 0.0) | ((w[1] > 0.0) << 1) | ((w[2] > 0.0) << 2);
+      for (int a = 0; a < 3; ++a) w[a] = 2.0 * V[v][a];
+      // voro++'s wall ids -1..-6: x min, x max, y min, ..., the face's axis and side
+      for (int k = 0; k < vc.nu[i]; ++k) {
+        const int f = -1 - vc.ne[i][k];
+        vc.ne[i][k] = id[f / 2][f % 2];
+      }
+    }
+    return true;
+  }
+
   // Cuts the cell in vs.vc (scaled frame: generator at 0, lengths in units of 1/ib) by the
   // bisectors with the candidates, nearest first, until no plane can reach the cell.
   // rmax2 = squared radius of the initial cell (scaled). Optionally the initial cell is the
@@ -182,7 +282,7 @@ namespace {
   int cut_bisectors(int dim, const double xi[3], int n, const double (*xj)[3], double ib,
                     double rmax2, SmoothingWork::VoroScratch &vs, const double *Gt = nullptr,
                     int *tight_done = nullptr, const double *Al = nullptr,
-                    const double *At = nullptr)
+                    const double *At = nullptr, long *hex_count = nullptr)
   {
     // scaled offset of candidate j (the same arithmetic wherever it is needed)
     auto offset = [&](int j, double d[3]) {
@@ -312,7 +412,23 @@ namespace {
     // the first check after the 2 dim nearest planes (a face-surface lattice cell has its one
     // wall face left then), the second after all near ones
     const int m0 = std::min(nn, 2 * dim);
-    if (!apply(nearp, 0, m0, st)) return st;
+    bool hex = false;
+    if (Al && tight_done && !*tight_done && m0 == 2 * dim) {
+      double dn[6][3], rhs[6], AlInv[9];
+      int ids[6];
+      for (int t = 0; t < m0; ++t) {
+        ids[t] = static_cast<int>(nearp[t] & jmask);
+        offset(ids[t], dn[t]);
+        rhs[t] = 0.5 * d2[ids[t]];
+      }
+      inv3(Al, AlInv);
+      hex = init_hexahedron(dim, vc, dn, rhs, ids, AlInv);
+      if (hex) {
+        rmax2 = std::min(rmax2, cell_radius2(dim, vc));
+        if (hex_count) ++*hex_count;
+      }
+    }
+    if (!hex && !apply(nearp, 0, m0, st)) return st;
     if (!try_tight(m0, st)) return st;
     if (!apply(nearp, m0, nn, st) || nf == 0) return st;
     if (m0 < nn && !try_tight(nn, st)) return st;
@@ -673,7 +789,7 @@ namespace {
     for (int k = 0; k < 9; ++k) Gt[k] = Finv[k] / half;
     int tight_done = 0;
     st = cut_bisectors(dim, xi, n, xj, 1.0 / box, cell_radius2(dim, vc), vs, Gt, &tight_done, Am,
-                       At);
+                       At, &work.hex_start);
     if (st != VORO_OK) return st;
     if (tight_done) {
       ++work.tight_early;

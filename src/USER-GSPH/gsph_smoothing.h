@@ -58,6 +58,7 @@ struct SmoothingWork {
   std::vector<double> pulled;    // voronoi_cell_pulled_back: the points pulled back by F^-1
   long tight_early = 0;          // out: surface cells built within their tight bound early,
   long tight_start = 0;          // ... of them known before any cut
+  long hex_start = 0;            // out: interior cells started as a hexahedron
   struct VoroScratch;            // voro++ cell and face buffers (opaque, see .cpp)
   std::unique_ptr<VoroScratch> voro;
 
@@ -109,7 +110,9 @@ int voronoi_cell(int dim, const double xi[3], int n, const double (*xj)[3], doub
 // one of its faces nearer to the generator than to every candidate: a face centre of the
 // loose bound before any cut, else a point of a remaining face after the 2 dim nearest planes
 // and after all near ones) is built within the tight one from there (work.tight_early counts
-// them): the same set, with the cuts in another order.
+// them): the same set, with the cuts in another order. An interior cell whose 2 dim nearest
+// bisectors pair up as opposite planes starts as the hexahedron (2D: prism) they bound
+// (work.hex_start counts them): the same set, without those cuts.
 int voronoi_cell_deformed(int dim, const double xi[3], int n, const double (*xj)[3],
                           const double Finv[9], double half, VoronoiCell &cell, SmoothingWork &work,
                           bool *surface = nullptr, double spacing_factor = 0.0,

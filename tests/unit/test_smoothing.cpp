@@ -435,6 +435,9 @@ TEST(Voronoi, DeformedCellMatchesPlaneCuts)
       // above covers that path)
       EXPECT_GT(work.tight_early, nsurface / 2) << "dim " << dim;
       EXPECT_LE(work.tight_early, nsurface);
+      // and interior cells started from their nearest planes' hexahedron (prism) are among them
+      EXPECT_GT(work.hex_start, 0) << "dim " << dim;
+      EXPECT_LE(work.hex_start, c.size() - nsurface) << "dim " << dim;
     }
 }
 
