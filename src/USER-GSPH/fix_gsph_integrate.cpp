@@ -63,6 +63,7 @@ void FixGSPHIntegrate::init()
 {
   pair = dynamic_cast<PairGSPH *>(force->pair_match("^gsph", 0));
   if (cfl > 0.0 && !pair) error->all(FLERR, "Fix gsph/integrate cfl needs pair_style gsph");
+  if (cfl > 0.0) pair->request_stable_dt();
   reset_dt();
 }
 

@@ -196,8 +196,10 @@ void PairGSPH::compute(int eflag, int vflag)
       if (eflag_global) eng_vdwl += e;
       if (eflag_atom) eatom[i] += e;
     }
-    const double size = (dim == 3) ? std::cbrt(vcur) : std::sqrt(vcur);
-    dtmin = MIN(dtmin, size / mat->c0);
+    if (want_dt) {
+      const double size = (dim == 3) ? std::cbrt(vcur) : std::sqrt(vcur);
+      dtmin = MIN(dtmin, size / mat->c0);
+    }
     double dev = 0.0;
     for (int k = 0; k < NF; k++) dev = MAX(dev, fabs(Fr[k] - ((k % 4 == 0) ? 1.0 : 0.0)));
     maxdev = MAX(maxdev, dev);
@@ -350,6 +352,7 @@ void PairGSPH::init_style()
   if (refs.empty())
     error->all(FLERR, "Pair gsph requires fix gsph/reference (the reference configuration)");
   ref = dynamic_cast<FixGSPHReference *>(refs[0]);
+  want_dt = false;    // until a fix asks (fix gsph/integrate cfl)
 
   materials.clear();
   for (auto *ifix : modify->get_fix_by_style("^gsph/material$"))

@@ -294,3 +294,17 @@ def test_health_per_atom_ratio(lmp):
     assert want.min() < 0.8 and np.median(want) == pytest.approx(1.0, abs=0.02)
     vec = lmp.numpy.extract_compute("h", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
     assert vec[4] == pytest.approx(want.min(), rel=1e-12)
+
+
+def test_cfl_step_follows_the_requesting_fix(lmp):
+    """The stable step is computed only when fix gsph/integrate cfl asks for it: the step is
+    cfl * spacing / c0 under cfl, stays the user's without it, and follows a new cfl fix."""
+    lmp.commands_string(BLOCK.format(perturb="", kernel="updated", nx=5, ny=4).replace(
+        "fix int all gsph/integrate", "fix int all gsph/integrate cfl 0.15"))
+    c0 = np.sqrt(1.2e6 / 1000.0)    # sqrt((K + 4/3 G) / rho0), E 1e6, nu 0.25
+    lmp.command("run 0")
+    assert lmp.extract_global("dt") == pytest.approx(0.15 * 0.1 / c0, rel=1e-12)
+    lmp.commands_string("unfix int\nfix int all gsph/integrate\ntimestep 1e-5\nrun 10")
+    assert lmp.extract_global("dt") == 1e-5
+    lmp.commands_string("unfix int\nfix int all gsph/integrate cfl 0.3\nrun 0")
+    assert lmp.extract_global("dt") == pytest.approx(0.3 * 0.1 / c0, rel=1e-12)
