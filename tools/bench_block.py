@@ -45,6 +45,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+from gsph.runner import git_state  # noqa: E402
 E, NU, RHO = 1.0e9, 0.3, 1000.0
 DX = 1.0e-3
 V_RAMP = 5.0          # m/s at the block's faces: strains ~ V/c ~ 0.4 %
@@ -157,17 +159,6 @@ def snapshot(lmp, dest):
     shutil.copy2(lmp, dest / "lmp")
     sha = hashlib.sha256((dest / m.group(1)).read_bytes()).hexdigest()
     return str(dest / "lmp"), sha
-
-
-def git_state():
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                             text=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=ROOT,
-                               capture_output=True, text=True).stdout.strip()
-        return rev + (" + uncommitted changes in src/" if dirty else "")
-    except OSError:
-        return "unknown"
 
 
 def mpi_env():

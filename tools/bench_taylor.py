@@ -8,6 +8,7 @@ Prints tables; writes results/bench/bench_taylor.json and examples/benchmarks/be
 Timing is wall clock of LAMMPS's loop on a shared 2-core machine: single runs, noisy."""
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -17,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from gsph import taylor  # noqa: E402
-from gsph.runner import lmp_binary, loop_time, mpi_env  # noqa: E402
+from gsph.runner import git_state, lmp_binary, loop_time, mpi_env  # noqa: E402
 
 JC = ("johnson_cook E 117e9 nu 0.35 A 0.4e9 B 0.1e9 n 1.0 C 0.01 m 1.0 eps0 1 Tr 293 Tm 1356 "
       "Cp 385 chi 0.9 rho 8930 rate {r} soften {s} heat {h}")
@@ -65,6 +66,10 @@ def effect_script(base, steps, dt, opts):
     return s
 
 
+def fmt_load(la):
+    return "/".join(f"{x:.1f}" for x in la)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--resolutions", nargs="+", default=["coarse", "medium"])
@@ -74,6 +79,7 @@ def main():
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    started, load0 = time.strftime("%Y-%m-%dT%H:%M:%S"), os.getloadavg()
     rows = []
     # 1. whole Taylor bar, each code with its own settings and step, to t = 80 us
     for res in a.resolutions:
@@ -134,7 +140,8 @@ def main():
              "every effect off the difference to j2 is Johnson-Cook's general hardening law (a "
              "bracketed Newton return with a pow per iteration, j2's linear law returns in closed "
              "form), not an effect: rate, softening and heating are template flags of the law, "
-             "compiled out when off."]
+             "compiled out when off. The row of effects named but zero runs the same code as "
+             "the first (viscosity 0 0 switches it off): its difference is the machine's noise."]
     text = "\n".join(lines + ratio + effl)
     print(text)
     summ = Path(a.summary)
@@ -144,7 +151,11 @@ def main():
             f"(GSPH: SCNI, stabilize {taylor.STABILIZE}, viscosity 0.06, weight volume, prune "
             f"{taylor.PRUNE}, search {taylor.SEARCH}, cap {taylor.CAP}; `updated` = the bar and "
             "its mirror image (2N particles), `wall-volume` = fix gsph/wall (N particles); "
-            "tlsph: anchors.md settings).\n\n")
+            "tlsph: anchors.md settings).\n\n"
+            f"Run of {started}, git {git_state()}; load average {fmt_load(load0)} at the start, "
+            f"{fmt_load(os.getloadavg())} at the end (1/5/15 min). Single runs of a shared "
+            "machine: compare the ratios, taken in the same run, rather than loop times across "
+            "runs.\n\n")
     summ.write_text(head + text + "\n")
 
 

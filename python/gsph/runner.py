@@ -24,6 +24,18 @@ def mpi_env():
     return env
 
 
+def git_state():
+    """HEAD's short hash, flagged when src/ has uncommitted changes (benchmark provenance)."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                             text=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.strip()
+        return rev + (" + uncommitted changes in src/" if dirty else "")
+    except OSError:
+        return "unknown"
+
+
 class RunResult:
     def __init__(self, ok, wall_s, error, log):
         self.ok, self.wall_s, self.error, self.log = ok, wall_s, error, log
