@@ -46,7 +46,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from gsph.runner import git_state  # noqa: E402
+from gsph.runner import fmt_load, git_state  # noqa: E402
 E, NU, RHO = 1.0e9, 0.3, 1000.0
 DX = 1.0e-3
 V_RAMP = 5.0          # m/s at the block's faces: strains ~ V/c ~ 0.4 %
@@ -411,10 +411,9 @@ def fmt(v, f="{:.3g}"):
 
 def markdown(data):
     L = []
-    la = lambda v: "/".join(f"{x:.1f}" for x in v)
     L.append(f"Machine: {data['machine']}; {data['date']}; git {data['git']}; load average "
-             f"{la(data['loadavg_start'])} at the start, {la(data['loadavg_end'])} at the end "
-             f"(1/5/15 min). Shared, noisy machine (2 cores): MACHDYN single runs, GSPH the median "
+             f"{fmt_load(data['loadavg_start'])} at the start, "
+             f"{fmt_load(data['loadavg_end'])} at the end (1/5/15 min). Shared, noisy machine (2 cores): MACHDYN single runs, GSPH the median "
              f"of {data.get('repeat', 1)} interleaved rounds; expect ±10–20 % on single runs, "
              f"more for np 2.\n")
     L.append("| case | particles | np | steps | mean dt [s] | loop [s] | CPU use | particle-steps/s "

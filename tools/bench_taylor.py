@@ -18,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from gsph import taylor  # noqa: E402
-from gsph.runner import git_state, lmp_binary, loop_time, mpi_env  # noqa: E402
+from gsph.runner import fmt_load, git_state, lmp_binary, loop_time, mpi_env  # noqa: E402
 
 JC = ("johnson_cook E 117e9 nu 0.35 A 0.4e9 B 0.1e9 n 1.0 C 0.01 m 1.0 eps0 1 Tr 293 Tm 1356 "
       "Cp 385 chi 0.9 rho 8930 rate {r} soften {s} heat {h}")
@@ -64,10 +64,6 @@ def effect_script(base, steps, dt, opts):
     s = re.sub(r"dump [^\n]*\n", "", s)
     s = re.sub(r"dump_modify[^\n]*\n", "", s)
     return s
-
-
-def fmt_load(la):
-    return "/".join(f"{x:.1f}" for x in la)
 
 
 def main():

@@ -36,6 +36,11 @@ def git_state():
         return "unknown"
 
 
+def fmt_load(la):
+    """Load averages (1/5/15 min) as 0.7/0.8/0.8, as the benchmark reports print them."""
+    return "/".join(f"{x:.1f}" for x in la)
+
+
 class RunResult:
     def __init__(self, ok, wall_s, error, log):
         self.ok, self.wall_s, self.error, self.log = ok, wall_s, error, log
