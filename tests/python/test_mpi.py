@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from conftest import run_lmp
+from gsph import billet  # conftest puts python/ on the path
+from gsph.plots import read_table
 
 SCENE = """
 units si
@@ -155,11 +157,6 @@ def test_billet_two_ranks_match_serial(tmp_path, spacing, steps, kw):
     REMAP: blended resets, platens through the end rows' centres, volume weights and remap
     field, whose resets move the free particles (ten of them in the 1000 steps); also with
     kernels that follow F and cells built pulled back (search and ghost cutoff 16 supports)."""
-    import sys
-    from conftest import ROOT
-    sys.path.insert(0, str(ROOT / "python"))
-    from gsph import billet
-    from gsph.plots import read_table
     dumps = {}
     for np_ in (1, 2):
         d = tmp_path / f"np{np_}"
@@ -218,10 +215,6 @@ def test_billet_restart_continues(tmp_path, kw):
     the force evaluation: when the walls moved them after it (hold face, by an offset from this
     step's F), the restart's setup forces belonged to other positions and the run continued
     1.3e-5 away."""
-    import sys
-    from conftest import ROOT
-    sys.path.insert(0, str(ROOT / "python"))
-    from gsph import billet
     tail = "write_dump all custom final.dump id x y z vx vy modify sort id format float %.17g\n"
     full, split = tmp_path / "full", tmp_path / "split"
     for d in (full, split):
@@ -241,10 +234,6 @@ def test_billet_restart_is_bitwise_between_resets_without_atom_sorting(tmp_path)
     1520 matches the uninterrupted run bit for bit 10 steps later: the restart carries every
     state an ordinary step reads. (Across a reset it does not: the new reference sums its
     candidates in the order of neighbour lists built at other steps, 4e-16 L.)"""
-    import sys
-    from conftest import ROOT
-    sys.path.insert(0, str(ROOT / "python"))
-    from gsph import billet
     tail = "write_dump all custom final.dump id x y z vx vy modify sort id format float %.17g\n"
     full, split = tmp_path / "full", tmp_path / "split"
     for d in (full, split):
