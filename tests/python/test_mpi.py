@@ -263,3 +263,87 @@ def test_billet_restart_is_bitwise_between_resets_without_atom_sorting(tmp_path)
                                   after_read="atom_modify sort 0 0.0")
     assert a.shape == b.shape == (420, 6)
     assert np.array_equal(a, b)
+
+
+# fix balance moves the subdomain boundaries during the run and migrates atoms with LAMMPS's
+# Irregular (rcb: to any rank, comm_style tiled) instead of the neighbour exchange
+BALANCE = {"shift": ("processors 2 1 1\n", "fix bal all balance 25 1.0 shift x 10 1.0\n"),
+           "rcb": ("comm_style tiled\n", "fix bal all balance 25 1.0 rcb\n")}
+
+
+def balance_imbalances(log_text):
+    """(imbalance before the setup's rebalance, largest imbalance after a rebalance) from the
+    thermo columns step f_bal f_bal[1] f_bal[3] of a log"""
+    rows = []
+    lines = log_text.splitlines()
+    for k, line in enumerate(lines):
+        if line.split()[:2] == ["Step", "f_bal"]:
+            for row in lines[k + 1:]:
+                vals = row.split()
+                if len(vals) != 4 or not vals[0].isdigit():
+                    break
+                rows.append([float(v) for v in vals])
+    return rows[0][3], max(r[1] for r in rows)
+
+
+@pytest.mark.parametrize("style", ["shift", "rcb"])
+def test_dynamic_load_balance_matches_serial(tmp_path, style):
+    """The translating J2 block with the total-Lagrangian kernel, whose partner rows are built
+    once and must then follow every atom that fix balance moves to another rank: on 2 ranks,
+    rebalanced every 25 steps (all atoms start on one rank), it stays within round-off of the
+    serial run after 300 steps (measured 9e-16 / 4e-16 in positions, at most 6e-12 of a
+    column's largest value in the fields). With the updated kernel the two runs part faster
+    on this block, whatever the decomposition (a static split gives the same): a serial run
+    with one atom moved by 1e-15 parts by 2e-12 after 1000 steps, 2e-16 with the total kernel"""
+    grid, fix = BALANCE[style]
+    dumps = {}
+    for tag, nranks in (("serial", 1), ("mpi", 2)):
+        work = tmp_path / tag
+        work.mkdir()
+        text = scene("1 1 1", refopt="").replace("kernel updated every 20", "kernel total")
+        if nranks == 2:
+            text = text.replace("processors 1 1 1\n", grid) + fix
+            text += "thermo 25\nthermo_style custom step f_bal f_bal[1] f_bal[3]\n"
+        (work / "in.run").write_text(text + f"""
+run 300
+write_dump all custom final.dump {COLS} modify sort id format float %.17g
+""")
+        run_lmp(work / "in.run", work, np=nranks)
+        dumps[tag] = read_dump(work / "final.dump")
+    before, after = balance_imbalances((tmp_path / "mpi" / "log.lammps").read_text())
+    assert before == pytest.approx(2.0)    # the block starts on one rank ...
+    assert after < 1.1                     # ... and fix balance kept the ranks even
+    a, b = dumps["serial"], dumps["mpi"]
+    assert a.shape == b.shape == (637, 14)
+    assert a[:, 1].max() > 1.45 and a[:, -1].max() > 0.0    # it moved (from 1.2) and flowed
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-12 * np.abs(a[:, 1:4]).max()
+    for k in range(4, a.shape[1]):
+        s = max(np.abs(a[:, k]).max(), 1e-30)
+        assert np.abs(a[:, k] - b[:, k]).max() <= 1e-10 * s, f"column {k}"
+
+
+def test_billet_dynamic_load_balance_matches_serial(tmp_path):
+    """The sticking billet (coarse, updated kernel, ten resets in 1000 steps) on 2 ranks with
+    comm_style tiled and fix balance rcb every 50 steps: within 1e-9 L of serial (measured
+    2.6e-15 L)"""
+    dumps = {}
+    for np_ in (1, 2):
+        d = tmp_path / f"np{np_}"
+        d.mkdir()
+        billet.write(d, resolution="coarse")
+        script = (d / "in.billet").read_text()
+        if np_ == 2:
+            script = script.replace("atom_modify map array",
+                                    "atom_modify map array\ncomm_style tiled")
+            script = script.replace("run 10000000", "fix bal all balance 50 1.0 rcb\nrun 10000000")
+        script = script.replace("run 10000000", "run 1000")
+        script += "write_dump all custom final.dump id x y z modify sort id format float %.17g\n"
+        (d / "in.run").write_text(script)
+        run_lmp(d / "in.run", d, np=np_)
+        dumps[np_] = read_dump(d / "final.dump")
+    assert "comm_style tiled" in (tmp_path / "np2" / "log.lammps").read_text()
+    a, b = dumps[1], dumps[2]
+    assert a.shape == b.shape == (420, 4)
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9 * billet.L
+    assert a[:, 1].min() < -0.05
