@@ -63,6 +63,9 @@ FixGSPHReference::FixGSPHReference(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR,
                "Fix gsph/reference requires an atom map, see atom_modify (atom_modify map array "
                "before the box is defined)");
+  // the rows hold partner IDs: delete_atoms must not compress the IDs, nor reset_atoms id
+  // renumber them (both would point the rows at other atoms)
+  stores_ids = 1;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -164,6 +167,7 @@ FixGSPHReference::~FixGSPHReference()
   memory->destroy(facc);
   memory->destroy(wvol);
   memory->destroy(r0);
+  memory->destroy(ownid);
   memory->destroy(nshape);
   memory->destroy(dacc);
   memory->destroy(fjump);
@@ -244,7 +248,16 @@ void FixGSPHReference::setup_post_neighbor()
   // a run's setup sorts the atoms and resets neighbor->ncalls, which stamps the compact list:
   // a stamp from an earlier run could match again with other atom indices
   comp_stamp = -1;
-  if (built) resolve();
+  if (!built) return;
+  // delete_atoms renumbers the IDs of an atomic system unless 'compress no' (stores_ids does
+  // not stop it there): the rows would then name other atoms
+  for (int i = 0; i < atom->nlocal; i++)
+    if (npartner[i] > 0 && ownid[i] != atom->tag[i])
+      error->one(FLERR,
+                 "Fix gsph/reference: atom {} had ID {} when its partners were stored: atom IDs "
+                 "were renumbered (delete_atoms does so unless 'compress no')",
+                 atom->tag[i], ownid[i]);
+  resolve();
 }
 
 /* ----------------------------------------------------------------------
@@ -642,6 +655,7 @@ void FixGSPHReference::candidate_list(int nall)
 void FixGSPHReference::build_atom(int i)
 {
   npartner[i] = 0;
+  ownid[i] = atom->tag[i];
   if (pass.record) comp_off[i + 1] = comp_off[i];
   if (!(atom->mask[i] & groupbit)) return;
   int n = gather_candidates(i, pass.record);
@@ -1190,7 +1204,7 @@ void FixGSPHReference::grow_partners(int newmax)
   bgrad = b2;
   pindex = i2;
   maxpartner = newmax;
-  maxexchange = 3 + (4 + store_shape) * maxpartner + peratom_fixed();
+  maxexchange = 4 + (4 + store_shape) * maxpartner + peratom_fixed();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1209,6 +1223,7 @@ void FixGSPHReference::grow_arrays(int nmax)
   if (blend > 0) memory->grow(fjump, nmax, 3, "gsph/reference:fjump");
   memory->grow(wvol, nmax, "gsph/reference:wvol");
   memory->grow(r0, nmax, "gsph/reference:r0");
+  memory->grow(ownid, nmax, "gsph/reference:ownid");
   vector_atom = wvol;
   nmax_local = nmax;
 }
@@ -1232,6 +1247,7 @@ void FixGSPHReference::copy_arrays(int i, int j, int)
   if (blend > 0) memcpy(fjump[j], fjump[i], 3 * sizeof(double));
   wvol[j] = wvol[i];
   r0[j] = r0[i];
+  ownid[j] = ownid[i];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1244,6 +1260,7 @@ void FixGSPHReference::set_arrays(int i)
   if (blend > 0) fjump[i][0] = fjump[i][1] = fjump[i][2] = 0.0;
   if (store_shape) dacc[i][0] = dacc[i][1] = dacc[i][2] = 0.0;
   r0[i] = -1.0;    // taken from the radius at the first build
+  ownid[i] = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1255,7 +1272,7 @@ int FixGSPHReference::peratom_fixed() const
 
 /* ---------------------------------------------------------------------- */
 
-int FixGSPHReference::pack_exchange(int i, double *buf)
+int FixGSPHReference::pack_rows(int i, double *buf)
 {
   int m = 0;
   const int np = npartner[i];
@@ -1274,9 +1291,25 @@ int FixGSPHReference::pack_exchange(int i, double *buf)
   return m;
 }
 
+int FixGSPHReference::pack_exchange(int i, double *buf)
+{
+  // the own ID travels with the rows between ranks; a restart file keeps IDs, so it is not
+  // written there (which leaves the file format as it was)
+  const int m = pack_rows(i, buf);
+  buf[m] = ubuf(ownid[i]).d;
+  return m + 1;
+}
+
 /* ---------------------------------------------------------------------- */
 
 int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
+{
+  const int m = unpack_rows(nlocal, buf);
+  ownid[nlocal] = static_cast<tagint>(ubuf(buf[m]).i);
+  return m + 1;
+}
+
+int FixGSPHReference::unpack_rows(int nlocal, double *buf)
 {
   int m = 0;
   const int np = static_cast<int>(ubuf(buf[m++]).i);
@@ -1300,7 +1333,7 @@ int FixGSPHReference::unpack_exchange(int nlocal, double *buf)
 
 int FixGSPHReference::pack_restart(int i, double *buf)
 {
-  const int n = pack_exchange(i, &buf[1]);
+  const int n = pack_rows(i, &buf[1]);
   buf[0] = n + 1;
   return n + 1;
 }
@@ -1312,7 +1345,8 @@ void FixGSPHReference::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  unpack_exchange(nlocal, &extra[nlocal][m + 1]);
+  unpack_rows(nlocal, &extra[nlocal][m + 1]);
+  ownid[nlocal] = atom->tag[nlocal];
 }
 
 /* ---------------------------------------------------------------------- */

@@ -99,6 +99,7 @@ class FixGSPHReference : public Fix {
   double cutlist, rcap;
   double support_cap = 0.0;    // grown supports <= cap x initial radius (0: half the search)
   double *r0;                  // initial support radius of the atom
+  tagint *ownid = nullptr;     // the atom's ID when its rows were built (IDs renumbered?)
   int grow_support;
   int store_shape;         // keep N_J(X_I) per partner (for pair stabilization)
   int shape_quadratic;     // shape values with the complete quadratic basis (else linear)
@@ -154,7 +155,9 @@ class FixGSPHReference : public Fix {
   void blended_reset();
   double blend_weight() const;
   void add_pair_forces(double);
-  int peratom_fixed() const;    // exchanged doubles per atom besides its partner rows
+  int peratom_fixed() const;         // exchanged doubles per atom besides its partner rows
+  int pack_rows(int, double *);      // the per-atom data of exchange and restart ...
+  int unpack_rows(int, double *);    // ... but the own ID (exchange only)
   void build();
   void check_atoms();
   void check_minimize();

@@ -191,6 +191,23 @@ def test_error_without_atom_map(lmp):
     assert "Fix gsph/reference requires an atom map, see atom_modify" in msg
 
 
+# the rows name partners by ID: commands that renumber IDs between runs must not go unnoticed
+# (before: delete_atoms' default compress gave det F = -0.17 at the next run, no message)
+@pytest.mark.parametrize("command,words", [
+    ("delete_atoms region cut", "atom IDs were renumbered (delete_atoms does so unless "
+                                "'compress no')"),
+    ("delete_atoms region cut compress no", "or deleted"),
+    ("reset_atoms id", "Cannot use reset_atoms id with a fix gsph/reference storing atom IDs")])
+def test_error_ids_renumbered_or_partners_deleted(lmp, command, words):
+    script = BLOCK + SOLVER + f"""run 3
+region cut block INF 0.5 INF INF INF INF
+{command}
+run 3
+"""
+    msg = _error_of(lmp, script)
+    assert words in msg, msg
+
+
 @pytest.mark.parametrize("dt,warned", [(1e-7, False), (1e-4, True)])
 def test_fixed_step_above_stable_estimate_warns(tmp_path, dt, warned):
     """the block's stable estimate is 0.1 m / 6.0 km/s = 1.6e-5 s"""
