@@ -29,8 +29,6 @@
 #include "gsph_smoothing.h"
 #include "gsph_tensor.h"
 
-#include <Eigen/Dense>
-
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -192,6 +190,7 @@ void FixGSPHReference::init()
   if (modify->get_fix_by_style("^gsph/reference").size() > 1)
     error->all(FLERR, "Only one fix gsph/reference may be defined");
   if (update->whichflag == 2) check_minimize();
+  if (!built) adopt_deformation();
 
   const double rinit = max_initial_radius();
   cutlist = listfactor * rinit;
@@ -218,6 +217,38 @@ void FixGSPHReference::init()
   // + skin: the entries kept at a reneighboring serve the resets until the next one (build())
   auto *req = neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
   req->set_cutoff(cutlist + neighbor->skin);
+}
+
+/* ----------------------------------------------------------------------
+   A fix defined after an earlier one ran (unfix and fix again, e.g. to change its settings)
+   finds the atoms deformed. Their F, volume and stress would otherwise be dropped: the first
+   build would take the deformed shape for an undeformed one. F and the current volume become
+   this fix's accumulated deformation and reference volume, as at a reset; the initial support
+   radius is estimated from the grown one.
+------------------------------------------------------------------------- */
+
+void FixGSPHReference::adopt_deformation()
+{
+  const double *const *F = atom->smd_data_9;
+  bigint nlocal_adopted = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || r0[i] > 0.0) continue;
+    bool identity = true;
+    for (int k = 0; k < NF; k++) identity = identity && F[i][k] == ((k % 4 == 0) ? 1.0 : 0.0);
+    if (identity) continue;
+    for (int k = 0; k < NF; k++) facc[i][k] = F[i][k];
+    if (atom->rho[i] > 0.0) atom->vfrac[i] = atom->rmass[i] / atom->rho[i];
+    if (grow_support == 1) { r0[i] = atom->radius[i] / MAX(1.0, GSPH::largest_stretch(F[i])); }
+    nlocal_adopted++;
+  }
+  bigint nadopted = 0;
+  MPI_Allreduce(&nlocal_adopted, &nadopted, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nadopted > 0 && comm->me == 0)
+    utils::logmesg(lmp,
+                   "Fix gsph/reference {}: {} atoms carry a deformation from an earlier "
+                   "reference; it becomes this fix's accumulated deformation (a reset at the "
+                   "current configuration)\n",
+                   id, nadopted);
 }
 
 /* ----------------------------------------------------------------------
@@ -431,9 +462,7 @@ void FixGSPHReference::reset_reference()
     if (grow_support == 1 && rcap <= r0[i]) {
       atom->radius[i] = r0[i];
     } else if (grow_support == 1) {
-      Eigen::Matrix3d M;
-      M << Fn[0], Fn[1], Fn[2], Fn[3], Fn[4], Fn[5], Fn[6], Fn[7], Fn[8];
-      const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+      const double smax = GSPH::largest_stretch(Fn);
       atom->radius[i] = MIN(r0[i] * MAX(1.0, smax), MAX(rcap, r0[i]));
     }
   }
@@ -1438,7 +1467,9 @@ double FixGSPHReference::compute_vector(int n)
 double FixGSPHReference::memory_usage()
 {
   const double nmax = atom->nmax;
+  // npartner, ownid; partner, pindex, bgrad (and nshape) rows; facc, wvol, r0, fjump, dacc
   return nmax *
-      (sizeof(int) + maxpartner * (sizeof(tagint) + sizeof(int) + 3 * sizeof(double)) +
-       (NF + 1 + 3 * (blend > 0)) * sizeof(double));
+      (sizeof(int) + sizeof(tagint) +
+       maxpartner * (sizeof(tagint) + sizeof(int) + (3 + store_shape) * sizeof(double)) +
+       (NF + 2 + 3 * (blend > 0) + 3 * store_shape) * sizeof(double));
 }

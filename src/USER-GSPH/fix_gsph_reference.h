@@ -64,6 +64,7 @@ class FixGSPHReference : public Fix {
 
   int kernel() const { return kernel_style; }
   double max_initial_radius() const;
+  void adopt_deformation();
   // linear shape values N[k] of local atom i's partners pindex_of(i)[k] at the reference point
   // x0_i + d: the field there is sum_k N[k] x_j; false where the fit is singular. Support
   // metric needs the ghosts' F_acc current (forward comm) first.

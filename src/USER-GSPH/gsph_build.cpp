@@ -46,6 +46,13 @@ namespace {
 
 }    // namespace
 
+double largest_stretch(const double F[9])
+{
+  Eigen::Matrix3d M;
+  M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
+  return Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+}
+
 double support_metric(const double F[9], double G[9], double cap)
 {
   Eigen::Matrix3d M;

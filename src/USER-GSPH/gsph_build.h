@@ -18,6 +18,9 @@ namespace GSPH {
 // semi-axes R min(max(sigma_k, 1), cap) (cap <= 0: unbounded).
 double support_metric(const double F[9], double G[9], double cap = 0.0);
 
+// Largest singular value of F (row-major 3x3): the largest stretch of a deformation.
+double largest_stretch(const double F[9]);
+
 // Drops the partners with negligible gradients and corrects the kept ones to exact linear
 // consistency. x[3 * c] are the candidates' positions relative to the particle, B[3 * c] their
 // gradients (B[3 * c + 2] = 0 and x[3 * c + 2] unused when dim == 2). Every keep[c] is set:

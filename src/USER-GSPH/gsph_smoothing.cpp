@@ -4,6 +4,8 @@
 ------------------------------------------------------------------------- */
 
 #include "gsph_smoothing.h"
+
+#include "gsph_build.h"
 #include "gsph_tensor.h"
 
 // voro++'s headers are not warning-clean; keep the project's warning flags useful
@@ -870,9 +872,7 @@ int voronoi_cell_pulled_back(int dim, int n, const double (*xj)[3], const double
   const double J = det3(F);
   double Fi[9];
   inv3(F, Fi);
-  Eigen::Matrix3d M;
-  M << F[0], F[1], F[2], F[3], F[4], F[5], F[6], F[7], F[8];
-  const double smax = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues()(0);
+  const double smax = largest_stretch(F);
   std::vector<double> &y = work.pulled;
   y.resize(3 * static_cast<size_t>(n));
   for (int c = 0; c < n; c++)

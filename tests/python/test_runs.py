@@ -1,5 +1,6 @@
 """A simulation split into many short runs must continue like one long run."""
 import numpy as np
+import pytest
 
 from conftest import block_3d
 
@@ -124,3 +125,40 @@ def test_viscous_run_split_on_two_ranks_matches_serial(tmp_path):
         out.append(np.loadtxt(wd / "final.dump", skiprows=9))
     assert np.abs(out[0][:, 1:4] - out[1][:, 1:4]).max() < 1e-14
     assert np.abs(out[0][:, 4:] - out[1][:, 4:]).max() < 1e-9 * np.abs(out[0][:, 4:]).max()
+
+
+def test_reference_fix_redefined_at_a_reset_continues_like_one(lmp):
+    """unfix and fix gsph/reference again between runs (to change a setting, say): the new fix
+    takes the atoms' F and current volume as its accumulated deformation and reference volume,
+    a reset at the current configuration. Redefined at step 100, where the single run resets
+    too, and with fixed supports, the run continues like the single one (measured 7e-17 m after
+    300 more steps). Before, the new fix took the deformed block for an undeformed one: the
+    strain energy fell from 3.9 J to 1e-22 J."""
+    from conftest import new_lmp
+    fixed = SCENE.replace("kernel updated every 20", "kernel updated every 20 support fixed")
+    redefine = ("unfix ref\nfix ref all gsph/reference kernel updated every 20 support fixed\n")
+    lmp.commands_string(fixed + "run 400\n")
+    ref = viscous_state(lmp, "")
+    with new_lmp() as b:
+        b.commands_string(fixed + "run 100\n")
+        pe_before = b.get_thermo("pe")
+        b.commands_string(redefine + "run 0 post no\n")
+        pe_after = b.get_thermo("pe")
+        got = viscous_state(b, "run 300\n")
+    assert pe_before > 1e-3
+    assert pe_after == pytest.approx(pe_before, rel=1e-10)
+    assert np.abs(got[0] - ref[0]).max() < 1e-14    # spacing 1e-3 m
+    assert np.abs(got[1] - ref[1]).max() < 1e-9 * np.abs(ref[1]).max()
+
+
+def test_reference_fix_redefined_keeps_the_strain_energy(lmp):
+    """the same with growing supports (the default): the initial support radius is not kept
+    by the atoms and is estimated as R / max(1, sigma_max(F)), so the later resets fit other
+    supports than the single run (measured 1e-7 m apart after 300 steps, 1e-4 of the
+    spacing); the deformation and stress carry on"""
+    lmp.commands_string(SCENE + "run 100\n")
+    pe_before = lmp.get_thermo("pe")
+    lmp.commands_string("unfix ref\nfix ref all gsph/reference kernel updated every 20\n"
+                        "run 0 post no\n")
+    assert pe_before > 1e-3
+    assert lmp.get_thermo("pe") == pytest.approx(pe_before, rel=1e-10)

@@ -130,3 +130,15 @@ TEST(SupportMetric, CapBoundsTheStretch)
   EXPECT_NEAR(support_metric(F, Gbig, 5.0), 4.0, 1.0e-14);
   for (int k = 0; k < 9; k++) EXPECT_EQ(Gbig[k], Gfree[k]) << k;
 }
+
+TEST(LargestStretch, RotatedStretchAndShear)
+{
+  // F = R diag(0.5, 3, 1): a rotation does not change the stretches; a simple shear of amount
+  // g stretches by g/2 + sqrt(1 + g^2/4)
+  const double c = std::cos(M_PI / 5.0), s = std::sin(M_PI / 5.0);
+  const double F[9] = {0.5 * c, -3.0 * s, 0.0, 0.5 * s, 3.0 * c, 0.0, 0.0, 0.0, 1.0};
+  EXPECT_NEAR(largest_stretch(F), 3.0, 1.0e-14);
+  const double g = 1.5;
+  const double S[9] = {1.0, g, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  EXPECT_NEAR(largest_stretch(S), 0.5 * g + std::sqrt(1.0 + 0.25 * g * g), 1.0e-14);
+}
