@@ -354,6 +354,10 @@ void PairGSPH::init_style()
   if (atom->get_style() != "gsph")
     error->all(FLERR, "Pair gsph requires atom_style gsph, not {}", atom->get_style());
   if (force->newton_pair == 0) error->all(FLERR, "Pair gsph requires newton pair on");
+  // rRESPA calls none of the hooks the reference and the integration live in: nothing would
+  // move and the strain energy would stay 0
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Pair gsph does not support run_style respa: use run_style verlet");
 
   auto refs = modify->get_fix_by_style("^gsph/reference$");
   if (refs.empty())

@@ -208,6 +208,12 @@ run 3
     assert words in msg, msg
 
 
+def test_error_run_style_respa(lmp):
+    """rRESPA calls none of the fixes' hooks: the block stood still with zero strain energy"""
+    msg = _error_of(lmp, BLOCK + SOLVER + "run_style respa 2 2\nrun 10\n")
+    assert "Pair gsph does not support run_style respa: use run_style verlet" in msg
+
+
 @pytest.mark.parametrize("dt,warned", [(1e-7, False), (1e-4, True)])
 def test_fixed_step_above_stable_estimate_warns(tmp_path, dt, warned):
     """the block's stable estimate is 0.1 m / 6.0 km/s = 1.6e-5 s"""
