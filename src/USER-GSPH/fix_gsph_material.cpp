@@ -12,6 +12,7 @@
 
 #include "gsph_material.h"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
@@ -102,6 +103,56 @@ void FixGSPHMaterial::setup_pre_force(int)
     if (rho[i] == 0.0) rho[i] = rmass[i] / vfrac[i];
     if (heat && temperature[i] == 0.0) temperature[i] = temp0;
   }
+  if (!history_checked) take_history();
+  history_checked = true;
+}
+
+/* ----------------------------------------------------------------------
+   A fix defined again (unfix and fix, e.g. to change the hardening) over atoms that an earlier
+   one stressed finds their history at its initial state, which means no stress: the history
+   that gives the stress they carry is taken where the model can tell it (the Hencky models:
+   j2, johnson_cook); elsewhere a warning says the state starts anew. Restart files bring the
+   history back themselves (rows not at the initial state: left alone).
+------------------------------------------------------------------------- */
+
+void FixGSPHMaterial::take_history()
+{
+  const int nh = ncols;
+  if (nh == 0) return;
+  std::vector<double> fresh(nh);
+  model->init_history(fresh.data());
+  double **stress = atom->smd_stress, **F = atom->smd_data_9;
+  bigint ntaken_local = 0, nlost_local = 0;
+  tagint lost_local = MAXTAGINT;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    bool stressed = false;
+    for (int k = 0; k < 6; k++) stressed = stressed || stress[i][k] != 0.0;
+    if (!stressed || !std::equal(rows[i], rows[i] + nh, fresh.begin())) continue;
+    if (model->history_from_stress(F[i], stress[i], rows[i])) {
+      ntaken_local++;
+    } else {
+      nlost_local++;
+      lost_local = MIN(lost_local, atom->tag[i]);
+    }
+  }
+  bigint ntaken = 0, nlost = 0;
+  tagint lost = MAXTAGINT;
+  MPI_Allreduce(&ntaken_local, &ntaken, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  MPI_Allreduce(&nlost_local, &nlost, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  MPI_Allreduce(&lost_local, &lost, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (comm->me != 0) return;
+  if (ntaken > 0)
+    utils::logmesg(lmp,
+                   "Fix gsph/material {}: {} atoms carry stress from before this fix: their "
+                   "{} history is taken from it\n",
+                   id, ntaken, model->name());
+  if (nlost > 0)
+    error->warning(FLERR,
+                   "Fix gsph/material {}: {} atoms (e.g. atom {}) carry stress from before this "
+                   "fix, but model {} cannot take its history from it: their state starts anew "
+                   "(write_restart and read_restart keep it)",
+                   id, nlost, lost, model->name());
 }
 
 /* ---------------------------------------------------------------------- */

@@ -42,6 +42,10 @@ class FixGSPHMaterial : public FixGSPHRows {
   double modulus;    // K + 4/3 G: stiffness scale of the pair stabilization
   double temp0;      // initial temperature of models with heating/softening
   bool heat;         // model reads/writes the temperature
+
+ private:
+  bool history_checked = false;    // the first setup looked for atoms stressed before this fix
+  void take_history();
 };
 
 }    // namespace LAMMPS_NS

@@ -509,6 +509,24 @@ namespace {
       return bad;
     }
 
+    // Hencky: tau = J sigma = K theta I + 2G dev(E) with E = log(be) / 2 (plastic flow keeps
+    // the volume), so the elastic strain and be follow from the stress in its eigenbasis
+    bool history_from_stress(const double F[9], const double sigma[6], double *h) const override
+    {
+      const double J = load_F(F).determinant();
+      if (!valid_det(J)) return false;
+      const Mat3 tau = J * load_sym(sigma);
+      if (!tau.allFinite()) return false;
+      Vec3 t;
+      Mat3 V;
+      sym_eig(tau, t, V);
+      const double p = t.sum() / 3.0, theta = p / K_;
+      Vec3 w;
+      for (int a = 0; a < 3; ++a) w(a) = std::expm1(2.0 * ((t(a) - p) / (2.0 * G_) + theta / 3.0));
+      store_spectral(V, w, h);
+      return true;
+    }
+
    private:
     double K_, G_;
     Law law_;
@@ -745,6 +763,11 @@ namespace {
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
+
+bool Material::history_from_stress(const double *, const double *, double *) const
+{
+  return false;
+}
 
 void Material::init_history(double *h) const
 {

@@ -47,6 +47,10 @@ class Material {
   virtual int nhistory() const = 0;
   // history at F = I (be - I = 0 for the models here)
   virtual void init_history(double *h) const;
+  // The history that gives Cauchy stress sigma (xx yy zz xy xz yz) at the total deformation
+  // gradient F, for a fix defined again over atoms an earlier one deformed; false where the
+  // model cannot tell it from the stress (h is then left as it is).
+  virtual bool history_from_stress(const double F[9], const double sigma[6], double *h) const;
   // true when temperature[] is read or written (johnson_cook with softening or heating)
   virtual bool needs_temperature() const { return false; }
   // true when eps_p[] / eps_p_rate[] are read or written

@@ -133,7 +133,8 @@ def test_reference_fix_redefined_at_a_reset_continues_like_one(lmp):
     a reset at the current configuration. Redefined at step 100, where the single run resets
     too, and with fixed supports, the run continues like the single one (measured 7e-17 m after
     300 more steps). Before, the new fix took the deformed block for an undeformed one: the
-    strain energy fell from 3.9 J to 1e-22 J."""
+    strain energy fell from 1.7e-3 J to 1e-27 J (a squeezed neo-Hookean block: 3.9 J to
+    1e-22 J)."""
     from conftest import new_lmp
     fixed = SCENE.replace("kernel updated every 20", "kernel updated every 20 support fixed")
     redefine = ("unfix ref\nfix ref all gsph/reference kernel updated every 20 support fixed\n")
@@ -162,3 +163,26 @@ def test_reference_fix_redefined_keeps_the_strain_energy(lmp):
                         "run 0 post no\n")
     assert pe_before > 1e-3
     assert lmp.get_thermo("pe") == pytest.approx(pe_before, rel=1e-10)
+
+
+@pytest.mark.parametrize("material", ["j2", "johnson_cook"])
+def test_material_fix_redefined_takes_its_history_from_the_stress(lmp, material):
+    """unfix and fix gsph/material again (the same model and parameters here, to compare) over
+    the squeezed plastic block: the new fix finds the history at its initial state (no stress)
+    and takes the elastic state from the stress the atoms carry, so the run continues like the
+    single one (measured 1.6e-17 m / 1.3e-11 m/s for j2, 1.2e-17 m / 1.8e-11 m/s for
+    johnson_cook). Before, the stress restarted from be = I: 40 steps later the block was
+    1.1e-5 m and 5.0 m/s (of 11.5) away, 1.4e-5 m and 14 m/s with johnson_cook."""
+    from conftest import new_lmp
+    script = VISCOUS
+    if material == "johnson_cook":
+        script = script.replace(next(ln for ln in script.splitlines()
+                                     if ln.startswith("fix mat")), JC)
+    mat_line = next(ln for ln in script.splitlines() if ln.startswith("fix mat"))
+    assert material in mat_line
+    x1, v1 = viscous_state(lmp, script + "run 80\n")
+    with new_lmp() as b:
+        x2, v2 = viscous_state(b, script + f"run 40\nunfix mat\n{mat_line}\nrun 40\n")
+    assert np.abs(v1).max() > 1.0
+    assert np.abs(x2 - x1).max() < 1e-14    # spacing 1e-3 m
+    assert np.abs(v2 - v1).max() < 1e-9 * np.abs(v1).max()

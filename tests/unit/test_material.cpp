@@ -956,3 +956,46 @@ TEST(MaterialJ2, SeriesAndSpectralPathsGiveTheClosedFormReturn)
     EXPECT_EQ(amp > 0.003, dep > 0.0);
   }
 }
+
+// a fix gsph/material defined again over deformed atoms takes its history from their stress:
+// for the Hencky models the elastic strain follows from the stress exactly, so the taken
+// history equals the one the model kept (elastic and plastic states, rotated, compressed),
+// and a step from it gives the same stress as a step from the kept one
+TEST(MaterialJ2, HistoryFromStressRecoversTheElasticState)
+{
+  std::vector<std::unique_ptr<Material>> models;
+  models.push_back(make("j2", kTaylor));
+  models.push_back(make("johnson_cook", jc_params(1, 1, 1)));
+  Mat3 D;
+  D << 0.6, 0.3, -0.1, 0.1, -0.45, 0.2, 0.0, 0.15, -0.3;
+  for (const auto &m : models) {
+    for (double amount : {1e-4, 0.3}) {    // elastic only, then well into plastic flow
+      Point p(*m);
+      for (int k = 1; k <= 50; ++k) {
+        const Mat3 F =
+            (Mat3::Identity() + amount * D * (k / 50.0)) * rotation(0.02 * k, {1, 2, -1});
+        ASSERT_EQ(p.step(F), -1);
+      }
+      EXPECT_EQ(p.mp.eps_p > 0.0, amount > 0.01) << m->name();
+      double Fr[9], h[6];
+      to_row(p.F, Fr);
+      ASSERT_TRUE(m->history_from_stress(Fr, p.sigma, h));
+      for (int c = 0; c < 6; ++c)
+        EXPECT_NEAR(h[c], p.h[c], 1e-13 * (1.0 + std::fabs(p.h[c]))) << m->name() << " " << c;
+      // one more step from each: the same stress
+      Point q = p;
+      std::copy(h, h + 6, q.h.begin());
+      const Mat3 Fn = p.F * (Mat3::Identity() + 1e-3 * D);
+      ASSERT_EQ(p.step(Fn), -1);
+      ASSERT_EQ(q.step(Fn), -1);
+      for (int c = 0; c < 6; ++c)
+        EXPECT_NEAR(q.sigma[c], p.sigma[c], 1e-12 * p.cauchy().norm()) << m->name() << " " << c;
+    }
+  }
+  // models that keep no history, or cannot tell it from the stress, say so
+  const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, s[6] = {1, 0, 0, 0, 0, 0};
+  double h[6];
+  EXPECT_FALSE(make("neohookean", {{"E", 1.0}, {"nu", 0.3}})->history_from_stress(I, s, h));
+  EXPECT_FALSE(
+      make("linear", {{"E", 1.0}, {"nu", 0.3}, {"incremental", 1}})->history_from_stress(I, s, h));
+}
