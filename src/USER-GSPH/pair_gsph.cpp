@@ -195,9 +195,12 @@ void PairGSPH::compute(int eflag, int vflag)
           : area(vfrac[i]);
       kk = stab * mat->modulus * w / l2;
       for (int a = 0; a < dim; a++) ff[3 * i + a] -= kk * d[a];
-      if (eflag_global) eng_stab += 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const double es = 0.5 * kk * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (eflag_global) eng_stab += es;
+      if (eflag_atom) eatom[i] += es;
     }
     GSPH::scatter_any(dim, stab_on, np, pindex[i], bgrad[i], nsh, ff, P, kk, d);
+    if (vflag_atom) virial_atom(i, dim, wJ, S, kk, dn, d);
 
     // bookkeeping: density, energies, stable step, distortion since the reset
     if (!commit) continue;
@@ -226,6 +229,28 @@ void PairGSPH::compute(int eflag, int vflag)
     ref->maxdev = maxdev;
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   per-atom virial (compute stress/atom) of the forces atom i's stress and stabilization put
+   on its partners, sum_J x_J (x) f_J: the stress part is -w J_r S (its gradients are linearly
+   consistent: sum_J B_IJ = 0, sum_J (x_J - x_I) (x) B_IJ = F_rel), the stabilization part
+   k dn (x) d (its forces sum to zero, dn = sum_J N_J (x_J - x_I)). Summed over the atoms it is
+   the global virial of f dot r, component for component (xy = x f_y as there).
+------------------------------------------------------------------------- */
+
+void PairGSPH::virial_atom(int i, int dim, double wJ, const double *S, double kk, const double *dn,
+                           const double *d)
+{
+  double *va = vatom[i];
+  const double e[3] = {kk > 0.0 ? dn[0] : 0.0, kk > 0.0 ? dn[1] : 0.0, kk > 0.0 ? dn[2] : 0.0};
+  va[0] += -wJ * S[0] + kk * e[0] * d[0];
+  va[1] += -wJ * S[4] + kk * e[1] * d[1];
+  va[3] += -wJ * S[1] + kk * e[0] * d[1];
+  if (dim == 2) return;    // no z forces: no zz, xz, yz virial
+  va[2] += -wJ * S[8] + kk * e[2] * d[2];
+  va[4] += -wJ * S[2] + kk * e[0] * d[2];
+  va[5] += -wJ * S[5] + kk * e[1] * d[2];
 }
 
 /* ----------------------------------------------------------------------
@@ -537,6 +562,15 @@ void PairGSPH::contact_forces()
       if (eflag_atom) {
         eatom[i] += 0.5 * e;
         eatom[j] += 0.5 * e;    // newton pair is on: ghosts' shares are summed back
+      }
+      if (vflag_atom) {
+        // half the pair's virial d (x) fpair d to each (ghosts' halves are summed back)
+        const double v[6] = {fpair * d0 * d0, fpair * d1 * d1, fpair * d2 * d2,
+                             fpair * d0 * d1, fpair * d0 * d2, fpair * d1 * d2};
+        for (int c = 0; c < 6; c++) {
+          vatom[i][c] += 0.5 * v[c];
+          vatom[j][c] += 0.5 * v[c];
+        }
       }
     }
   }

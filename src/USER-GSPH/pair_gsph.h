@@ -65,6 +65,8 @@ class PairGSPH : public Pair {
   void allocate();
   void prefetch_rows(int, int, bool) const;
   void contact_forces();
+  void virial_atom(int i, int dim, double wJ, const double *S, double kk, const double *dn,
+                   const double *d);
   const double *force_velocities();
   static bool same_F(const double *, const double *);
   class FixGSPHMaterial *material_of(int) const;
