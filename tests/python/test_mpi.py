@@ -347,3 +347,32 @@ def test_billet_dynamic_load_balance_matches_serial(tmp_path):
     np.testing.assert_array_equal(a[:, 0], b[:, 0])
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9 * billet.L
     assert a[:, 1].min() < -0.05
+
+
+def test_split_from_the_start_matches_serial_off_lattice(tmp_path):
+    """The translating J2 block with its lattice jittered by 3 % of the spacing and split over
+    2 ranks from the first step (balance x 0.3): after 1000 steps and 50 resets within
+    round-off of serial (measured 3.6e-15 of the block's size). On the perfect lattice the two
+    part by 0.5-5e-9 (see README): its near-degenerate Voronoi vertices split into tiny faces
+    whose shape the round-off decides; with the jitter a serial atom moved by 1e-15 m is
+    8e-15 m away after 1000 steps, 1.9e-11 m on the lattice (St. Venant-Kirchhoff)."""
+    dumps = {}
+    for tag, procs, nranks, extra in (("serial", "1 1 1", 1, ""),
+                                      ("mpi", "2 1 1", 2, "balance 1.0 x 0.3\n")):
+        work = tmp_path / tag
+        work.mkdir()
+        text = scene(procs).replace(
+            "pair_style gsph",
+            "displace_atoms all random 0.003 0.003 0.003 4711 units box\npair_style gsph")
+        (work / "in.run").write_text(text + extra + f"""
+run 1000
+write_dump all custom final.dump {COLS} modify sort id format float %.17g
+""")
+        out = run_lmp(work / "in.run", work, np=nranks)
+        if nranks == 2:
+            assert "2 by 1 by 1 MPI processor grid" in out.stdout
+        dumps[tag] = read_dump(work / "final.dump")
+    a, b = dumps["serial"], dumps["mpi"]
+    assert a.shape == b.shape == (637, 14)
+    assert a[:, -1].max() > 0.0
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-12 * np.abs(a[:, 1:4]).max()
