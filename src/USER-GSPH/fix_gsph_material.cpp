@@ -13,6 +13,7 @@
 #include "gsph_material.h"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -59,7 +60,9 @@ FixGSPHMaterial::FixGSPHMaterial(LAMMPS *lmp, int narg, char **arg) :
   c0 = model->wave_speed(rho0);
   modulus = model->bulk_modulus() + 4.0 / 3.0 * model->shear_modulus();
   heat = model->needs_temperature();
-  keep_rows(model->nhistory());
+  // models with history keep it and their last energy density per atom
+  nhist = model->nhistory();
+  keep_rows(nhist > 0 ? nhist + 1 : 0);
 
   if (comm->me == 0)
     utils::logmesg(lmp, "GSPH material {} on group {}: model {}, rho {}, wave speed {:.6g}{}\n", id,
@@ -117,7 +120,7 @@ void FixGSPHMaterial::setup_pre_force(int)
 
 void FixGSPHMaterial::take_history()
 {
-  const int nh = ncols;
+  const int nh = nhist;
   if (nh == 0) return;
   std::vector<double> fresh(nh);
   model->init_history(fresh.data());
@@ -157,8 +160,9 @@ void FixGSPHMaterial::take_history()
 
 /* ---------------------------------------------------------------------- */
 
-// a particle's history starts as the model's initial state
+// a particle's history starts as the model's initial state, its last energy unknown
 void FixGSPHMaterial::set_arrays(int i)
 {
   model->init_history(rows[i]);
+  rows[i][nhist] = std::numeric_limits<double>::quiet_NaN();
 }

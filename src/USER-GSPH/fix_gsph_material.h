@@ -34,7 +34,10 @@ class FixGSPHMaterial : public FixGSPHRows {
   void set_arrays(int) override;
 
   double *history(int i) { return ncols ? rows[i] : nullptr; }
-  int nhistory() const { return ncols; }
+  int nhistory() const { return nhist; }
+  // the energy density of the last step (after the history in the row; NaN: not known, e.g.
+  // from a restart file of an earlier version), which a run's setup reports unchanged
+  double *last_energy(int i) { return ncols ? rows[i] + nhist : nullptr; }
 
   std::unique_ptr<GSPH::Material> model;
   double rho0;       // reference mass density
@@ -44,6 +47,7 @@ class FixGSPHMaterial : public FixGSPHRows {
   bool heat;         // model reads/writes the temperature
 
  private:
+  int nhist = 0;                   // the model's history doubles (the rows hold one more)
   bool history_checked = false;    // the first setup looked for atoms stressed before this fix
   void take_history();
 };

@@ -8,6 +8,7 @@
 #include "atom.h"
 #include "memory.h"
 
+#include <algorithm>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -85,7 +86,9 @@ void FixGSPHRows::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  memcpy(rows[nlocal], &extra[nlocal][m + 1], ncols * sizeof(double));
+  // a row written with fewer values (an earlier version) keeps set_arrays' values at its end
+  const int n = std::min(static_cast<int>(extra[nlocal][m]) - 1, ncols);
+  memcpy(rows[nlocal], &extra[nlocal][m + 1], std::max(n, 0) * sizeof(double));
 }
 
 int FixGSPHRows::size_restart(int)

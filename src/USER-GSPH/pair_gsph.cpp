@@ -120,21 +120,29 @@ void PairGSPH::compute(int eflag, int vflag)
     // A run's setup evaluates the positions the last step left, whose state the particle
     // already holds: running the model again would advance it by a step of no duration (a
     // rate-dependent yield stress then sees no rate and flows). The forces then take the
-    // stored stress, the energy the model's value on copies. Without commit, copies as well.
+    // stored stress, and the energy the one that step left (models with history keep it; on
+    // copies, the model would relax a rate-dependent overstress and report less), else the
+    // model's value on copies. Without commit, copies as well.
     const bool replay = setup_replay && same_F(Ft, defgrad[i]);
     const bool keep = commit && !replay;
     double *hist = mat->history(i);
+    double *elast = mat->last_energy(i);
     double ep = epsp[i], epr = epsp_rate[i], temp = temperature[i];
-    if (!keep && hist) {
-      const int nh = mat->model->nhistory();
-      if (static_cast<int>(hist_dry.size()) < nh) hist_dry.resize(nh);
-      std::copy(hist, hist + nh, hist_dry.begin());
-      hist = hist_dry.data();
+    int bad = -1;
+    if (replay && elast && std::isfinite(*elast)) {
+      psi = *elast;
+    } else {
+      if (!keep && hist) {
+        const int nh = mat->nhistory();
+        if (static_cast<int>(hist_dry.size()) < nh) hist_dry.resize(nh);
+        std::copy(hist, hist + nh, hist_dry.begin());
+        hist = hist_dry.data();
+      }
+      bad = mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
+                               reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, hist, &ep,
+                               &epr, mat->heat ? &temp : nullptr,
+                               reinterpret_cast<double(*)[6]>(sig), &psi, nullptr);
     }
-    const int bad = mat->model->update(1, reinterpret_cast<const double(*)[9]>(Ft),
-                                       reinterpret_cast<const double(*)[9]>(defgrad[i]), dt, hist,
-                                       &ep, &epr, mat->heat ? &temp : nullptr,
-                                       reinterpret_cast<double(*)[6]>(sig), &psi, nullptr);
     const double Jr = det3(Fr);
     if (bad >= 0 || !(Jr > 0.0))
       error->one(FLERR,
@@ -148,6 +156,7 @@ void PairGSPH::compute(int eflag, int vflag)
       temperature[i] = temp;
       for (int k = 0; k < NF; k++) defgrad[i][k] = Ft[k];
       for (int k = 0; k < 6; k++) stress[i][k] = sig[k];
+      if (elast) *elast = psi;
     }
 
     // first Piola-Kirchhoff stress w.r.t. the current reference: P = Jr sigma Fr^-T

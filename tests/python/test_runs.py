@@ -186,3 +186,23 @@ def test_material_fix_redefined_takes_its_history_from_the_stress(lmp, material)
     assert np.abs(v1).max() > 1.0
     assert np.abs(x2 - x1).max() < 1e-14    # spacing 1e-3 m
     assert np.abs(v2 - v1).max() < 1e-9 * np.abs(v1).max()
+
+
+def test_rate_dependent_energy_carries_over_a_run_boundary(lmp, tmp_path):
+    """The strain energy a run's setup reports is the one the last step left: Johnson-Cook
+    on copies relaxed the rate's overstress there, so the squeezed block's pe fell from
+    one run's end to the next run's start (by 0.66 %). Models with history now keep their last
+    energy density with it (one more value in their restart rows; files with the shorter
+    rows still read: the energy is then taken from the model). Also across a restart."""
+    script = VISCOUS.replace("pair_style gsph viscosity 0.5 1.0", "pair_style gsph")
+    script = script.replace(next(ln for ln in script.splitlines() if ln.startswith("fix mat")), JC)
+    lmp.commands_string(script + "thermo_style custom step pe\nrun 40\n")
+    pe_end = lmp.get_thermo("pe")
+    lmp.commands_string(f"write_restart {tmp_path}/jc.restart\nrun 0 post no\n")
+    assert pe_end > 0.0
+    assert lmp.get_thermo("pe") == pytest.approx(pe_end, rel=1e-13)
+    from conftest import new_lmp
+    with new_lmp() as b:
+        b.commands_string(f"read_restart {tmp_path}/jc.restart\n" + "\n".join(
+            ln for ln in script.splitlines() if ln.startswith("fix")) + "\nrun 0 post no\n")
+        assert b.get_thermo("pe") == pytest.approx(pe_end, rel=1e-12)
