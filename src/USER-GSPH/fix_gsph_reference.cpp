@@ -238,7 +238,7 @@ void FixGSPHReference::adopt_deformation()
     if (identity) continue;
     for (int k = 0; k < NF; k++) facc[i][k] = F[i][k];
     if (atom->rho[i] > 0.0) atom->vfrac[i] = atom->rmass[i] / atom->rho[i];
-    if (grow_support == 1) { r0[i] = atom->radius[i] / MAX(1.0, GSPH::largest_stretch(F[i])); }
+    if (grow_support == 1) r0[i] = atom->radius[i] / MAX(1.0, GSPH::largest_stretch(F[i]));
     nlocal_adopted++;
   }
   bigint nadopted = 0;

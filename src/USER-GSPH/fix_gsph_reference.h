@@ -64,7 +64,6 @@ class FixGSPHReference : public Fix {
 
   int kernel() const { return kernel_style; }
   double max_initial_radius() const;
-  void adopt_deformation();
   // linear shape values N[k] of local atom i's partners pindex_of(i)[k] at the reference point
   // x0_i + d: the field there is sum_k N[k] x_j; false where the fit is singular. Support
   // metric needs the ghosts' F_acc current (forward comm) first.
@@ -156,6 +155,7 @@ class FixGSPHReference : public Fix {
   void blended_reset();
   double blend_weight() const;
   void add_pair_forces(double);
+  void adopt_deformation();
   int peratom_fixed() const;         // exchanged doubles per atom besides its partner rows
   int pack_rows(int, double *);      // the per-atom data of exchange and restart ...
   int unpack_rows(int, double *);    // ... but the own ID (exchange only)
