@@ -307,9 +307,13 @@ void FixGSPHWall::post_force(int)
     if (!(mask[i] & groupbit)) continue;
     const double off = offset(i);
     if (stick) {
-      // arrive field: only the first setup holds particles whole (the end rows)
+      // arrive field: only the first setup holds particles whole (the end rows). The first
+      // setup also takes over what a wall defined before this one held here: those were
+      // placed with the offset of the F before the last one, so they may sit a little beyond
+      // the current offset (1 % covers a step's strain of the impact face of a Taylor bar)
       const bool fresh = captured(i) == 0.0;
-      if (fresh && side * (x[i][dir] - pos) <= off && (kfield == 0.0 || !started))
+      const double reach = started ? off : 1.01 * off;
+      if (fresh && side * (x[i][dir] - pos) <= reach && (kfield == 0.0 || !started))
         captured(i) = 1.0;
       if (captured(i) == 0.0 || captured(i) == 3.0) continue;
       for (int k = 0; k < 3; k++) {

@@ -206,3 +206,36 @@ def test_rate_dependent_energy_carries_over_a_run_boundary(lmp, tmp_path):
         b.commands_string(f"read_restart {tmp_path}/jc.restart\n" + "\n".join(
             ln for ln in script.splitlines() if ln.startswith("fix")) + "\nrun 0 post no\n")
         assert b.get_thermo("pe") == pytest.approx(pe_end, rel=1e-12)
+
+
+def test_walls_defined_again_take_over_their_holds(tmp_path):
+    """The coarse sticking billet with both walls defined again at their current planes
+    (f_ID[4]) at step 500: the new walls' first setup holds the particles the old ones held,
+    which were placed with the offset of an earlier F and may sit a little beyond the current
+    one. Measured 2.8e-15 L from the single run 500 steps later; 6e-5 L when the first setup
+    caught only those within the current offset."""
+    from conftest import run_lmp
+    from gsph import billet
+    tail = "write_dump all custom {}.dump id x y z modify sort id format float %.17g\n"
+    billet.write(tmp_path, resolution="coarse")
+    script = (tmp_path / "in.billet").read_text()
+    walls = [ln for ln in script.splitlines() if ln.startswith("fix") and "gsph/wall" in ln]
+    assert [w.split()[1] for w in walls] == ["bot", "top"] and all("stick" in w for w in walls)
+    again = "\n".join(f"variable p{w.split()[1]} equal $(f_{w.split()[1]}[4]:%.17g)"
+                      for w in walls) + "\nunfix bot\nunfix top\n"
+    for w in walls:
+        words = w.split()
+        words[6] = f"${{p{words[1]}}}"    # fix ID group gsph/wall y lo|hi POSITION ...
+        again += " ".join(words) + "\n"
+    (tmp_path / "in.full").write_text(script.replace("run 10000000", "run 1000")
+                                      + tail.format("full"))
+    (tmp_path / "in.again").write_text(script.replace("run 10000000",
+                                                      "run 500\n" + again + "run 500")
+                                       + tail.format("again"))
+    run_lmp(tmp_path / "in.full", tmp_path)
+    run_lmp(tmp_path / "in.again", tmp_path)
+    a = np.loadtxt(tmp_path / "full.dump", skiprows=9)
+    b = np.loadtxt(tmp_path / "again.dump", skiprows=9)
+    assert a.shape == b.shape == (420, 4)
+    assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-12 * billet.L
+    assert a[:, 1].min() < -0.05    # the sides bulged
