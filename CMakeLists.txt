@@ -51,6 +51,11 @@ add_subdirectory(${LAMMPS_SOURCE_DIR}/cmake ${CMAKE_BINARY_DIR}/lammps)
 file(GLOB GSPH_STYLE_SOURCES CONFIGURE_DEPENDS ${GSPH_PKG_DIR}/atom_vec_*.cpp
      ${GSPH_PKG_DIR}/pair_*.cpp ${GSPH_PKG_DIR}/fix_*.cpp ${GSPH_PKG_DIR}/compute_*.cpp)
 target_sources(lammps PRIVATE ${GSPH_STYLE_SOURCES})
+# our sources build without warnings at -Wall -Wextra: keep it that way (LAMMPS's own flags
+# are left as they are)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${GSPH_STYLE_SOURCES} PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra")
+endif()
 target_include_directories(lammps PRIVATE ${GSPH_PKG_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lammps PRIVATE gsph_core)
 

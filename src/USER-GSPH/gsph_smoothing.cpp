@@ -19,7 +19,16 @@
 #pragma GCC diagnostic pop
 #endif
 
+// GCC 12 sees JacobiSVD<Matrix2d>'s singular values as maybe uninitialized (a false positive
+// inside Eigen)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <Eigen/Dense>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -195,7 +204,7 @@ namespace {
                        const double *rhs, const int *ids, const double AlInv[9])
   {
     // planes per axis a and side s (0: the cube's min face, 1: max); 2D: z walls at -+1
-    double N[3][2][3], c[3][2];
+    double N[3][2][3] = {}, c[3][2] = {};    // every slot is set below (2d: a = 2 apart)
     int id[3][2];
     bool used[6] = {false, false, false, false, false, false};
     constexpr double OPPOSITE = -0.8;    // cosine of a pair's normals (lattice: -1)

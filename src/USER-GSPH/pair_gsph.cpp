@@ -49,8 +49,8 @@ using GSPH::mul3;
 /* ---------------------------------------------------------------------- */
 
 PairGSPH::PairGSPH(LAMMPS *lmp) :
-    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), visc(false), wcell(true),
-    cut_global(0.0), rmax(0.0), ref(nullptr), dt_stable(0.0), eng_stab(0.0), stab_smallest(false)
+    Pair(lmp), cutfactor(2.0), stab(0.0), visc_q1(0.0), visc_q2(0.0), cut_global(0.0), rmax(0.0),
+    visc(false), wcell(true), ref(nullptr), dt_stable(0.0), eng_stab(0.0), stab_smallest(false)
 {
   if (lmp->citeme) lmp->citeme->add(GSPH::cite_gsph);
   single_enable = 0;
@@ -87,7 +87,6 @@ void PairGSPH::compute(int eflag, int vflag)
   double *epsp = atom->eff_plastic_strain;
   double *epsp_rate = atom->eff_plastic_strain_rate;
   double *temperature = atom->temperature;
-  const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int dim = domain->dimension;
   const double dt = update->dt;
