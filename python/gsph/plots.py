@@ -35,7 +35,9 @@ def read_table(path):
 
 def read_dump(path):
     """Frames of a LAMMPS text dump: list of dicts with step, time (or None), and per-atom
-    columns (sorted by id)."""
+    columns (sorted by id). Not MDAnalysis here: its LAMMPSDUMP parser (2.7) fails on the
+    ITEM: TIME header that `dump_modify time yes` writes ("No id column found"), which runs
+    with a CFL step need, and it keeps positions in float32."""
     frames = []
     with open(path) as f:
         lines = f.read().splitlines()
