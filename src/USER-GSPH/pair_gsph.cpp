@@ -31,6 +31,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 using namespace LAMMPS_NS;
 
@@ -425,9 +426,15 @@ void PairGSPH::init_style()
       if (mask[i] & m->groupbit) n++;
     if (n == 0)
       error->one(FLERR, "Pair gsph: atom {} is in no fix gsph/material group", atom->tag[i]);
-    if (n > 1)
-      error->one(FLERR, "Pair gsph: atom {} is in the groups of {} fix gsph/material", atom->tag[i],
-                 n);
+    if (n > 1) {
+      std::string ids;
+      for (auto *m : materials)
+        if (mask[i] & m->groupbit) ids += (ids.empty() ? "" : ", ") + std::string(m->id);
+      error->one(FLERR,
+                 "Pair gsph: atom {} is in the groups of {} fix gsph/material ({}): a particle "
+                 "takes one material",
+                 atom->tag[i], n, ids);
+    }
   }
 
   // from the initial support radii: a restart sets up the same ghost region

@@ -208,6 +208,13 @@ run 3
     assert words in msg, msg
 
 
+def test_error_particle_with_two_materials(lmp):
+    """overlapping material groups: the error names the atom and both fixes"""
+    msg = _error_of(lmp, BLOCK + SOLVER + "group two type 2\n"
+                    "fix mat2 two gsph/material linear E 1e9 nu 0.3 rho 1000\nrun 1\n")
+    assert "is in the groups of 2 fix gsph/material (mat, mat2)" in msg, msg
+
+
 def test_error_run_style_respa(lmp):
     """rRESPA calls none of the fixes' hooks: the block stood still with zero strain energy"""
     msg = _error_of(lmp, BLOCK + SOLVER + "run_style respa 2 2\nrun 10\n")
