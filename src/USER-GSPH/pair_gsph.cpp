@@ -113,7 +113,7 @@ void PairGSPH::compute(int eflag, int vflag)
     FixGSPHMaterial *mat = material_of(i);
     if (!mat) error->one(FLERR, "Pair gsph: atom {} belongs to no fix gsph/material", atom->tag[i]);
 
-    double Fr[NF], Ft[NF], Fd[NF], dn[3], sig[6], psi = 0.0;
+    double Fr[NF], Ft[NF], Fd[NF], dn[3] = {0.0, 0.0, 0.0}, sig[6], psi = 0.0;
     const double *nsh = stab_on ? ref->nshape[i] : nullptr;
     GSPH::gather_any(dim, visc, stab_on, i, np, pindex[i], bgrad[i], nsh, xx, vv, Fr, Fd, dn);
     mul3(Fr, facc[i], Ft);
@@ -220,7 +220,7 @@ void PairGSPH::compute(int eflag, int vflag)
       if (eflag_global) eng_vdwl += e;
       if (eflag_atom) eatom[i] += e;
     }
-    if (need_dt) { dtmin = MIN(dtmin, particle_size(dim, vcur) / mat->c0); }
+    if (need_dt) dtmin = MIN(dtmin, particle_size(dim, vcur) / mat->c0);
     double dev = 0.0;
     for (int k = 0; k < NF; k++) dev = MAX(dev, fabs(Fr[k] - ((k % 4 == 0) ? 1.0 : 0.0)));
     maxdev = MAX(maxdev, dev);
@@ -252,14 +252,13 @@ void PairGSPH::virial_atom(int i, int dim, double wJ, const double *S, double kk
                            const double *d)
 {
   double *va = vatom[i];
-  const double e[3] = {kk > 0.0 ? dn[0] : 0.0, kk > 0.0 ? dn[1] : 0.0, kk > 0.0 ? dn[2] : 0.0};
-  va[0] += -wJ * S[0] + kk * e[0] * d[0];
-  va[1] += -wJ * S[4] + kk * e[1] * d[1];
-  va[3] += -wJ * S[1] + kk * e[0] * d[1];
+  va[0] += -wJ * S[0] + kk * dn[0] * d[0];
+  va[1] += -wJ * S[4] + kk * dn[1] * d[1];
+  va[3] += -wJ * S[1] + kk * dn[0] * d[1];
   if (dim == 2) return;    // no z forces: no zz, xz, yz virial
-  va[2] += -wJ * S[8] + kk * e[2] * d[2];
-  va[4] += -wJ * S[2] + kk * e[0] * d[2];
-  va[5] += -wJ * S[5] + kk * e[1] * d[2];
+  va[2] += -wJ * S[8] + kk * dn[2] * d[2];
+  va[4] += -wJ * S[2] + kk * dn[0] * d[2];
+  va[5] += -wJ * S[5] + kk * dn[1] * d[2];
 }
 
 /* ----------------------------------------------------------------------
